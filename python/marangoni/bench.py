@@ -1,0 +1,275 @@
+"""``marangoni bench``: whole-step throughput of the engine, per case and thread count.
+
+Each case is a scene builder registered in :data:`CASES`; for every requested thread count
+the bench builds a fresh simulation (the thread count is fixed at construction), warms it
+up, times ``steps`` steps in one native call (GIL released, loop in Rust) and reports
+
+- ``particle_steps_per_s`` = particles x steps / wall time (GPUSPH's MIPPS x 1e6),
+- ``speedup`` against the 1-thread row of the same case (``None`` without one),
+- ``ms_per_step`` and its split over the engine's stages (``sim.timings()``),
+- ``neighbor_pairs``: directed real pairs (r < 2h) of the last neighbour build,
+- ``machine``: core count, load average and CPU model, because on a shared box the load
+  decides whether a second thread can help at all.
+
+Add a case (two-phase, thermocapillary, ...) by writing ``def build(particles, threads)``
+returning a :class:`marangoni.Simulation` and decorating it with ``@case("name")``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import sys
+import time
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from .scene import Box, Fluid, Scene
+from .simulation import Simulation
+
+#: name -> builder(particles, threads) -> Simulation
+CASES: dict[str, Callable[[int, int], Simulation]] = {}
+
+#: Minimum timed wall time per run when --steps is not given [s].
+MIN_WALL_S = 2.0
+STAGES = ("neighbors", "rates", "integrate")
+
+
+def case(name: str) -> Callable[[Callable[[int, int], Simulation]], Callable[[int, int], Simulation]]:
+    """Register a benchmark case builder under ``name``."""
+
+    def register(builder: Callable[[int, int], Simulation]) -> Callable[[int, int], Simulation]:
+        CASES[name] = builder
+        return builder
+
+    return register
+
+
+@case("single-phase")
+def single_phase(particles: int, threads: int) -> Simulation:
+    """Water in a doubly periodic square box (no walls), square lattice, h = 1.3 dx, cubic
+    spline, with a random velocity perturbation of 1 % of the sound speed so the pair loops
+    and the time-step limits see a realistic, non-trivial state. Same setup as the
+    criterion bench ``full_step`` in ``benches/sph.rs``."""
+    side = max(2, round(math.sqrt(particles)))
+    dx = 1.0e-3
+    length = side * dx
+    c0 = 1.0
+    rng = np.random.default_rng(12345)  # fixed seed: identical state for every thread count
+
+    def perturbation(x: np.ndarray) -> np.ndarray:
+        return rng.uniform(-0.01 * c0, 0.01 * c0, size=x.shape)
+
+    scene = Scene(
+        dim=2,
+        dx=dx,
+        domain_min=(0.0, 0.0),
+        domain_max=(length, length),
+        periodic=(True, True),
+        h_factor=1.3,
+        kernel="cubic_spline",
+        threads=threads,
+    )
+    water = scene.add_fluid(Fluid("water", density=1000.0, viscosity=1.0e-3, sound_speed=c0))
+    scene.add_region(water, Box((0.0, 0.0), (length, length)), velocity=perturbation)
+    return scene.build()
+
+
+# --------------------------------------------------------------------------------------
+# Machine state
+# --------------------------------------------------------------------------------------
+
+
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as f:
+            for line in f:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine() or "unknown"
+
+
+def machine_state() -> dict[str, Any]:
+    """Cores, current load average and CPU model (read at the start of each run)."""
+    try:
+        load = [round(x, 2) for x in os.getloadavg()]
+    except (OSError, AttributeError):
+        load = None
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        usable = os.cpu_count()
+    return {"nproc": os.cpu_count(), "usable_cpus": usable, "loadavg": load, "cpu_model": _cpu_model()}
+
+
+# --------------------------------------------------------------------------------------
+# Running
+# --------------------------------------------------------------------------------------
+
+
+def _timings(core: Any) -> dict[str, float]:
+    t = core.timings()
+    return {k: float(t.get(k, 0.0)) for k in (*STAGES, "steps")}
+
+
+def _neighbor_pairs(core: Any) -> int | None:
+    v = getattr(core, "neighbor_pairs", None)
+    if callable(v):
+        v = v()
+    return None if v is None else int(v)
+
+
+def run_one(name: str, particles: int, threads: int, steps: int | None, warmup: int) -> dict[str, Any]:
+    """Build case ``name`` at ``threads`` threads, warm up, time, and return one row."""
+    sim = CASES[name](particles, threads)
+    core = sim.core
+    n = int(core.n_particles)
+    machine = machine_state()
+    # Warm-up: first rates, first re-sort, page faults, rayon workers spun up.
+    t0 = time.perf_counter()
+    core.step(max(1, warmup))
+    per_step = (time.perf_counter() - t0) / max(1, warmup)
+    if steps is None:
+        steps = max(5, math.ceil(MIN_WALL_S / max(per_step, 1e-6)))
+    before = _timings(core)
+    t0 = time.perf_counter()
+    core.step(steps)
+    wall = time.perf_counter() - t0
+    after = _timings(core)
+    stages = {k: 1e3 * (after[k] - before[k]) / steps for k in STAGES}
+    ms = 1e3 * wall / steps
+    stages["other"] = max(0.0, ms - sum(stages.values()))
+    pairs = _neighbor_pairs(core)
+    return {
+        "case": name,
+        "threads": int(core.threads),
+        "particles": n,
+        "steps": steps,
+        "wall_s": round(wall, 4),
+        "ms_per_step": round(ms, 3),
+        "particle_steps_per_s": round(n * steps / wall, 1),
+        "speedup": None,
+        "stages_ms_per_step": {k: round(v, 3) for k, v in stages.items()},
+        "neighbor_pairs": pairs,
+        "pairs_per_particle": None if pairs is None else round(pairs / n, 2),
+        "machine": machine,
+    }
+
+
+def run(cases: Sequence[str], particles: int, threads: Sequence[int], steps: int | None, warmup: int, log: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
+    """All rows: every case at every thread count, with speed-ups against 1 thread."""
+    rows: list[dict[str, Any]] = []
+    for name in cases:
+        case_rows = []
+        for t in threads:
+            if log:
+                log(f"bench: {name}, {particles} particles, {t} thread(s) ...")
+            case_rows.append(run_one(name, particles, t, steps, warmup))
+        base = next((r for r in case_rows if r["threads"] == 1), None)
+        for r in case_rows:
+            if base is not None:
+                r["speedup"] = round(r["particle_steps_per_s"] / base["particle_steps_per_s"], 3)
+        rows.extend(case_rows)
+    return rows
+
+
+def format_table(rows: Sequence[dict[str, Any]]) -> str:
+    """A fixed-width table of the rows, then the machine state."""
+    head = ("case", "thr", "particles", "steps", "wall s", "ms/step", "M p-steps/s", "speedup", "nbrs ms", "rates ms", "integ ms", "other ms", "pairs/p")
+    lines = [head]
+    for r in rows:
+        s = r["stages_ms_per_step"]
+        lines.append(
+            (
+                r["case"],
+                str(r["threads"]),
+                str(r["particles"]),
+                str(r["steps"]),
+                f"{r['wall_s']:.2f}",
+                f"{r['ms_per_step']:.2f}",
+                f"{r['particle_steps_per_s'] / 1e6:.3f}",
+                "-" if r["speedup"] is None else f"{r['speedup']:.2f}x",
+                f"{s['neighbors']:.2f}",
+                f"{s['rates']:.2f}",
+                f"{s['integrate']:.2f}",
+                f"{s['other']:.2f}",
+                "-" if r["pairs_per_particle"] is None else f"{r['pairs_per_particle']:.1f}",
+            )
+        )
+    widths = [max(len(row[k]) for row in lines) for k in range(len(head))]
+    out = ["  ".join(c.rjust(w) if k else c.ljust(w) for k, (c, w) in enumerate(zip(row, widths))) for row in lines]
+    if rows:
+        m = rows[0]["machine"]
+        loads = ", ".join(f"{r['threads']}t: {r['machine']['loadavg']}" for r in rows)
+        out.append("")
+        out.append(f"machine: {m['cpu_model']}, {m['nproc']} CPUs ({m['usable_cpus']} usable); load average at run start: {loads}")
+        out.append("pairs/p = directed real pairs (r < 2h) per particle; speedup = vs 1 thread, same case")
+    return "\n".join(out)
+
+
+def _thread_list(text: str) -> list[int]:
+    try:
+        out = [int(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--threads {text!r}: must be a comma-separated list of integers >= 1, e.g. 1,2") from None
+    if not out or any(t < 1 for t in out):
+        raise argparse.ArgumentTypeError(f"--threads {text!r}: must be a comma-separated list of integers >= 1, e.g. 1,2")
+    return out
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be an integer >= 1") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be an integer >= 1")
+    return v
+
+
+def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The bench options, for a standalone parser or a CLI sub-command."""
+    p.add_argument("--json", action="store_true", help="print a JSON list of rows instead of a table")
+    p.add_argument("--particles", type=_positive_int, default=40000, help="particles per case (default 40000)")
+    p.add_argument("--steps", type=_positive_int, default=None, help=f"timed steps per run (default: enough for >= {MIN_WALL_S:g} s)")
+    p.add_argument("--threads", type=_thread_list, default=[1, 2], help="comma-separated thread counts (default 1,2)")
+    p.add_argument("--warmup", type=int, default=3, help="untimed steps before timing (default 3)")
+    p.add_argument("--case", default="single-phase", help=f"comma-separated cases or 'all' (known: {', '.join(CASES)})")
+    return p
+
+
+def parser() -> argparse.ArgumentParser:
+    return add_arguments(argparse.ArgumentParser(prog="marangoni bench", description="Time whole SPH steps per case and thread count."))
+
+
+def main(argv: Sequence[str] | argparse.Namespace | None = None) -> int:
+    """Entry point of ``marangoni bench``; accepts an argument list or already parsed args."""
+    if isinstance(argv, argparse.Namespace):
+        defaults = vars(parser().parse_args([]))
+        args = argparse.Namespace(**{**defaults, **{k: v for k, v in vars(argv).items() if k in defaults and v is not None}})
+        if isinstance(args.threads, str):
+            args.threads = _thread_list(args.threads)
+    else:
+        args = parser().parse_args(list(argv) if argv is not None else None)
+    names = list(CASES) if args.case == "all" else [c.strip() for c in args.case.split(",") if c.strip()]
+    unknown = [c for c in names if c not in CASES]
+    if unknown or not names:
+        print(f"marangoni bench: unknown case {', '.join(unknown) or repr(args.case)}; known: {', '.join(CASES)}, all", file=sys.stderr)
+        return 2
+    log = (lambda s: print(s, file=sys.stderr, flush=True)) if not args.json else None
+    rows = run(names, args.particles, args.threads, args.steps, max(1, args.warmup), log)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        print(format_table(rows))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

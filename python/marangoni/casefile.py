@@ -1,0 +1,551 @@
+"""TOML case files: every key documented, unknown keys rejected with their line.
+
+A case file holds one scene and its run options, in SI units::
+
+    [simulation]
+    dim = 2                  # 2 or 3 (required)
+    dx = 3.3333e-5           # particle spacing [m] (required)
+    t_end = 1.0              # simulated time [s]
+    output_every = 0.05      # snapshot interval [s] (default t_end / 50)
+    scheme = "default"       # named preset: "default" or "paper"; keys below override it
+    h_factor = 1.3           # h = h_factor dx, in [1, 2]
+    kernel = "cubic_spline"  # or "wendland_c2"
+    smoothing = "fixed"      # or "grad_h" (variable h, paper eqs 5-8)
+    artificial_viscosity = 0.0   # Monaghan alpha, or [alpha, beta]
+    density_diffusion = 0.0      # delta of delta-SPH density diffusion (0 = off, 0.1 usual)
+    velocity_scale = 1.0e-3  # typical flow speed [m/s]; default sound speed = 10 x this
+    hydrostatic = false      # start from the hydrostatic density
+    wall_layers = 3          # wall thickness in particles (default: fills the kernel support)
+    wall_slip = "no_slip"    # default for walls: "no_slip" or "free_slip"
+    threads = 0              # 0 = all cores
+    dt = 1.0e-5              # fixed time step [s] (default: automatic)
+    dt_override = false      # run a fixed dt above a stability limit anyway
+    cfl = { acoustic = 0.25, viscous = 0.125, force = 0.25 }
+    max_wall_s = 3600.0      # stop after this much wall time [s]
+
+    [domain]
+    min = [0.0, 0.0]         # fluid box [m]; walls are added outside it
+    max = [1.0e-3, 1.0e-3]
+    periodic = [true, false]
+    gravity = [0.0, -9.81]   # body acceleration [m/s^2] (default zero)
+
+    [[fluid]]
+    name = "water"
+    density = 1000.0         # [kg/m^3]
+    viscosity = 1.0e-3       # dynamic [Pa s]
+    sound_speed = 0.1        # [m/s] (default 10 x velocity scale)
+    gamma = 7.0
+    background_pressure = 0.0
+
+    [[region]]               # later regions overwrite earlier ones
+    fluid = "water"
+    shape = { box = { min = [0.0, 0.0], max = [1.0e-3, 1.0e-3] } }   # or { disk = { center, radius } }
+    velocity = [0.0, 0.0]
+
+    [[wall]]
+    side = "bottom"          # left, right, bottom, top (3D also front, back)
+    slip = "no_slip"
+    velocity = [0.0, 0.0]    # tangential wall velocity [m/s]
+
+Keys of the full case format that this version does not implement yet (``conductivity``,
+``[[interface]]``, wall ``thermal``, ...) are refused with a message saying so, never
+silently ignored.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import tomllib
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from .scene import DEFAULT_CFL, CFL_MAX, KERNELS, SMOOTHING, WALL_SLIP, Box, Disk, Fluid, Scene, _side_axes
+
+__all__ = ["CaseError", "load_case", "load_case_text", "scene_to_toml", "SCHEMES"]
+
+#: Named presets of scheme options; keys given in [simulation] override them.
+#: "paper": the combination of the reference paper (cubic spline, variable h with the
+#: grad-h terms of eqs 5-8, Monaghan artificial viscosity). The paper prints no alpha;
+#: 0.1 is a common low-Mach choice (Monaghan 2005, Rep. Prog. Phys. 68, 1703).
+SCHEMES: dict[str, dict[str, Any]] = {
+    "default": {"kernel": "cubic_spline", "smoothing": "fixed", "h_factor": 1.3, "artificial_viscosity": 0.0},
+    "paper": {"kernel": "cubic_spline", "smoothing": "grad_h", "h_factor": 1.3, "artificial_viscosity": 0.1},
+}
+
+#: Part of the case format (DESIGN §6) but not implemented in this version.
+RESERVED = {
+    "": {"interface": "surface tension between fluids", "buffer": "inflow/outflow buffers"},
+    "fluid": {"conductivity": "heat conduction", "heat_capacity": "the energy equation"},
+    "region": {},
+    "wall": {"thermal": "wall thermal conditions", "contact_angle": "wetting", "temperature": "wall temperatures"},
+    "simulation": {"restart": "restart"},
+    "domain": {},
+}
+
+
+class CaseError(ValueError):
+    """A problem in a case file, located by key and line."""
+
+    def __init__(self, path: str, line: int | None, key: str, message: str) -> None:
+        self.path = path
+        self.line = line
+        self.key = key
+        where = f"{path}:{line}" if line else path
+        super().__init__(f"{where}: {key}: {message}")
+
+
+# --------------------------------------------------------------------------------------
+# Finding keys in the text (tomllib reports no positions)
+# --------------------------------------------------------------------------------------
+
+_HEADER = re.compile(r"^\s*(\[\[?)\s*([^\]]+?)\s*\]\]?\s*(#.*)?$")
+
+
+def _strip_comment(line: str) -> str:
+    out, quote = [], None
+    for ch in line:
+        if quote:
+            if ch == quote:
+                quote = None
+        elif ch in "\"'":
+            quote = ch
+        elif ch == "#":
+            break
+        out.append(ch)
+    return "".join(out)
+
+
+class _Locator:
+    """Maps (table, array index, key path) to a line number of the case text."""
+
+    def __init__(self, text: str) -> None:
+        self.lines = [_strip_comment(l) for l in text.splitlines()]
+        # sections: (header name, occurrence index, first line index, end index)
+        self.sections: list[tuple[str, int, int, int]] = []
+        counts: dict[str, int] = {}
+        starts: list[tuple[str, int, int]] = [("", 0, 0)]
+        for i, line in enumerate(self.lines):
+            m = _HEADER.match(line)
+            if m:
+                name = re.sub(r"\s*\.\s*", ".", m.group(2)).replace('"', "").replace("'", "")
+                k = counts.get(name, 0)
+                counts[name] = k + 1
+                starts.append((name, k if m.group(1) == "[[" else 0, i))
+        for j, (name, k, start) in enumerate(starts):
+            end = starts[j + 1][2] if j + 1 < len(starts) else len(self.lines)
+            self.sections.append((name, k, start, end))
+
+    def section(self, name: str, index: int = 0) -> tuple[int, int] | None:
+        for sname, k, start, end in self.sections:
+            if sname == name and k == index:
+                return start, end
+        return None
+
+    def find(self, table: str, index: int | None, keys: Sequence[str]) -> int | None:
+        """1-based line of the innermost key found, else of the table header."""
+        sec = self.section(table, index or 0)
+        if sec is None:
+            return None
+        start, end = sec
+        pos, found = start, None
+        for key in keys:
+            pat = re.compile(r"(^|[\s{,.])[\"']?" + re.escape(key) + r"[\"']?\s*[=.]")
+            for i in range(pos, end):
+                if pat.search(self.lines[i]):
+                    pos, found = i, i
+                    break
+            else:
+                # maybe a sub-table header such as [simulation.extra]
+                sub = self.section(".".join([table, *keys[: keys.index(key) + 1]]) if table else key)
+                if sub is not None:
+                    return sub[0] + 1
+                break
+        return (found if found is not None else start) + 1
+
+
+# --------------------------------------------------------------------------------------
+# Validation
+# --------------------------------------------------------------------------------------
+
+
+class _Reader:
+    """Validates the parsed case and raises :class:`CaseError` with positions."""
+
+    def __init__(self, text: str, path: str) -> None:
+        self.path = path
+        self.loc = _Locator(text)
+
+    def fail(self, table: str, index: int | None, keys: Sequence[str], message: str) -> CaseError:
+        name = table + (f"[{index}]" if index is not None else "")
+        dotted = ".".join([name, *keys]) if name else ".".join(keys)
+        line = self.loc.find(table, index, list(keys))
+        return CaseError(self.path, line, dotted, message)
+
+    def check_keys(self, table: str, index: int | None, data: dict, allowed: Sequence[str], prefix: Sequence[str] = ()) -> None:
+        reserved = RESERVED.get(table, {}) if not prefix else {}
+        for key in data:
+            if key in allowed:
+                continue
+            keys = [*prefix, key]
+            if key in reserved:
+                raise self.fail(table, index, keys, f"not supported by this version ({reserved[key]} is not implemented yet)")
+            where = f"[[{table}]]" if index is not None else (f"[{table}]" if table else "the top level")
+            raise self.fail(table, index, keys, f"unknown key (allowed in {where}: {', '.join(allowed)})")
+
+    # value checkers: each returns the converted value
+    def number(self, t: str, i: int | None, keys: Sequence[str], v: Any, lo: float | None = None, hi: float | None = None,
+               lo_open: bool = False, integer: bool = False) -> Any:
+        ok_type = isinstance(v, int) if integer else isinstance(v, (int, float))
+        if isinstance(v, bool) or not ok_type:
+            raise self.fail(t, i, keys, f"{v!r} must be {'an integer' if integer else 'a number'}")
+        if not math.isfinite(v):
+            raise self.fail(t, i, keys, f"{v!r} must be finite")
+        if lo is not None and (v <= lo if lo_open else v < lo):
+            raise self.fail(t, i, keys, f"{v!r} must be {'>' if lo_open else '>='} {lo}" + (f" and <= {hi}" if hi is not None else ""))
+        if hi is not None and v > hi:
+            raise self.fail(t, i, keys, f"{v!r} must be <= {hi}" + (f" and {'>' if lo_open else '>='} {lo}" if lo is not None else ""))
+        return int(v) if integer else float(v)
+
+    def choice(self, t: str, i: int | None, keys: Sequence[str], v: Any, options: Sequence[Any]) -> Any:
+        if v not in options or isinstance(v, bool) != isinstance(options[0], bool):
+            raise self.fail(t, i, keys, f"{v!r} must be one of {', '.join(map(repr, options))}")
+        return v
+
+    def boolean(self, t: str, i: int | None, keys: Sequence[str], v: Any) -> bool:
+        if not isinstance(v, bool):
+            raise self.fail(t, i, keys, f"{v!r} must be true or false")
+        return v
+
+    def string(self, t: str, i: int | None, keys: Sequence[str], v: Any) -> str:
+        if not isinstance(v, str) or not v.strip():
+            raise self.fail(t, i, keys, f"{v!r} must be a non-empty string")
+        return v
+
+    def vector(self, t: str, i: int | None, keys: Sequence[str], v: Any, dim: int, kind: str = "number") -> list:
+        if not isinstance(v, list) or len(v) != dim:
+            raise self.fail(t, i, keys, f"{v!r} must be a list of {dim} {kind}s (dim = {dim})")
+        if kind == "boolean":
+            if not all(isinstance(x, bool) for x in v):
+                raise self.fail(t, i, keys, f"{v!r} must be a list of {dim} booleans")
+            return list(v)
+        if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v):
+            raise self.fail(t, i, keys, f"{v!r} must be a list of {dim} finite numbers")
+        return [float(x) for x in v]
+
+    def table(self, t: str, i: int | None, keys: Sequence[str], v: Any) -> dict:
+        if not isinstance(v, dict):
+            raise self.fail(t, i, keys, f"{v!r} must be a table")
+        return v
+
+
+SIMULATION_KEYS = (
+    "dim", "dx", "t_end", "output_every", "scheme", "h_factor", "kernel", "smoothing", "artificial_viscosity",
+    "density_diffusion", "velocity_scale", "hydrostatic", "wall_layers", "wall_slip", "threads", "dt", "dt_override", "cfl", "max_wall_s",
+)
+DOMAIN_KEYS = ("min", "max", "periodic", "gravity")
+FLUID_KEYS = ("name", "density", "viscosity", "sound_speed", "gamma", "background_pressure")
+REGION_KEYS = ("fluid", "shape", "velocity", "temperature")
+WALL_KEYS = ("side", "slip", "velocity")
+TOP_KEYS = ("simulation", "domain", "fluid", "region", "wall")
+
+
+def _scene_error(path: str, line: int | None, key: str, exc: ValueError) -> CaseError:
+    """A Scene ValueError ("field = value: must be ...") located at a case-file line."""
+    msg = str(exc)
+    field, sep, rest = msg.partition(" = ")
+    if sep and field.startswith(key.split("[")[0]):
+        return CaseError(path, line, field, f"{rest}")
+    return CaseError(path, line, key, msg)
+
+
+def _parse(text: str, path: str) -> tuple[Scene, dict[str, Any]]:
+    rd = _Reader(text, path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        m = re.search(r"line (\d+)", str(exc))
+        raise CaseError(path, int(m.group(1)) if m else None, "TOML", str(exc)) from None
+
+    rd.check_keys("", None, data, TOP_KEYS)
+    for name in ("simulation", "domain"):
+        if name not in data:
+            raise CaseError(path, None, f"[{name}]", "missing table")
+        rd.table(name, None, [], data[name])
+    for name in ("fluid", "region"):
+        if name not in data:
+            raise CaseError(path, None, f"[[{name}]]", "missing: at least one is needed")
+    for name in ("fluid", "region", "wall"):
+        if name in data and not (isinstance(data[name], list) and all(isinstance(x, dict) for x in data[name])):
+            raise CaseError(path, rd.loc.find(name, 0, []), name, f"must be written as [[{name}]] tables")
+
+    # [simulation]
+    sim = data["simulation"]
+    S = "simulation"
+    rd.check_keys(S, None, sim, SIMULATION_KEYS)
+    for req in ("dim", "dx"):
+        if req not in sim:
+            raise CaseError(path, rd.loc.find(S, None, []), f"simulation.{req}", "missing (required)")
+    dim = rd.choice(S, None, ["dim"], sim["dim"], [2, 3])
+    scheme = rd.choice(S, None, ["scheme"], sim.get("scheme", "default"), list(SCHEMES))
+    opts = dict(SCHEMES[scheme])
+    num = lambda key, **kw: rd.number(S, None, [key], sim[key], **kw)
+    kw: dict[str, Any] = {"dim": dim, "dx": num("dx", lo=0.0, lo_open=True)}
+    if "h_factor" in sim:
+        opts["h_factor"] = num("h_factor", lo=1.0, hi=2.0)
+    if "kernel" in sim:
+        opts["kernel"] = rd.choice(S, None, ["kernel"], sim["kernel"], list(KERNELS))
+    if "smoothing" in sim:
+        opts["smoothing"] = rd.choice(S, None, ["smoothing"], sim["smoothing"], list(SMOOTHING))
+    if "artificial_viscosity" in sim:
+        av = sim["artificial_viscosity"]
+        if isinstance(av, list):
+            vals = rd.vector(S, None, ["artificial_viscosity"], av, 2)
+            for k, v in enumerate(vals):
+                rd.number(S, None, ["artificial_viscosity"], v, lo=0.0, hi=10.0)
+            opts["artificial_viscosity"] = tuple(vals)
+        else:
+            opts["artificial_viscosity"] = num("artificial_viscosity", lo=0.0, hi=10.0)
+    if "density_diffusion" in sim:
+        opts["density_diffusion"] = num("density_diffusion", lo=0.0, hi=1.0)
+    kw.update(opts)
+    if "velocity_scale" in sim:
+        kw["velocity_scale"] = num("velocity_scale", lo=0.0, lo_open=True)
+    if "hydrostatic" in sim:
+        kw["hydrostatic"] = rd.boolean(S, None, ["hydrostatic"], sim["hydrostatic"])
+    if "wall_layers" in sim:
+        kw["wall_layers"] = rd.number(S, None, ["wall_layers"], sim["wall_layers"], lo=1, hi=10, integer=True)
+    if "wall_slip" in sim:
+        kw["wall_slip"] = rd.choice(S, None, ["wall_slip"], sim["wall_slip"], list(WALL_SLIP))
+    if "threads" in sim:
+        kw["threads"] = rd.number(S, None, ["threads"], sim["threads"], lo=0, integer=True)
+    if "dt" in sim:
+        kw["dt"] = num("dt", lo=0.0, lo_open=True)
+    if "dt_override" in sim:
+        kw["dt_override"] = rd.boolean(S, None, ["dt_override"], sim["dt_override"])
+    if "cfl" in sim:
+        cfl = rd.table(S, None, ["cfl"], sim["cfl"])
+        rd.check_keys(S, None, cfl, list(DEFAULT_CFL), prefix=["cfl"])
+        kw["cfl"] = {k: rd.number(S, None, ["cfl", k], v, lo=0.0, lo_open=True, hi=CFL_MAX[k]) for k, v in cfl.items()}
+    run: dict[str, Any] = {}
+    if "t_end" in sim:
+        run["t_end"] = num("t_end", lo=0.0, lo_open=True)
+    if "output_every" in sim:
+        run["output_every"] = num("output_every", lo=0.0, lo_open=True)
+    elif "t_end" in run:
+        run["output_every"] = run["t_end"] / 50.0
+    if "max_wall_s" in sim:
+        run["max_wall_s"] = num("max_wall_s", lo=0.0, lo_open=True)
+
+    # [domain]
+    dom = data["domain"]
+    D = "domain"
+    rd.check_keys(D, None, dom, DOMAIN_KEYS)
+    for req in ("min", "max"):
+        if req not in dom:
+            raise CaseError(path, rd.loc.find(D, None, []), f"domain.{req}", "missing (required)")
+    kw["domain_min"] = rd.vector(D, None, ["min"], dom["min"], dim)
+    kw["domain_max"] = rd.vector(D, None, ["max"], dom["max"], dim)
+    for k in range(dim):
+        if kw["domain_max"][k] <= kw["domain_min"][k]:
+            raise rd.fail(D, None, ["max"], f"{dom['max']!r} must exceed domain.min = {dom['min']!r} along every axis (axis {k})")
+    if "periodic" in dom:
+        kw["periodic"] = rd.vector(D, None, ["periodic"], dom["periodic"], dim, kind="boolean")
+    if "gravity" in dom:
+        kw["gravity"] = rd.vector(D, None, ["gravity"], dom["gravity"], dim)
+    try:
+        scene = Scene(**kw)
+    except ValueError as exc:
+        raise CaseError(path, rd.loc.find(S, None, []), "simulation", str(exc)) from None
+
+    # [[fluid]]
+    F = "fluid"
+    for i, fl in enumerate(data["fluid"]):
+        rd.check_keys(F, i, fl, FLUID_KEYS)
+        for req in ("name", "density", "viscosity"):
+            if req not in fl:
+                raise CaseError(path, rd.loc.find(F, i, []), f"fluid[{i}].{req}", "missing (required)")
+        name = rd.string(F, i, ["name"], fl["name"])
+        if any(f.name == name for f in scene.fluids):
+            raise rd.fail(F, i, ["name"], f"{name!r} is already used by another [[fluid]]")
+        if isinstance(fl["viscosity"], dict):
+            raise rd.fail(F, i, ["viscosity"], "viscosity laws ({ law = ... }) are not supported by this version; give a number [Pa s]")
+        fkw = {
+            "name": name,
+            "density": rd.number(F, i, ["density"], fl["density"], lo=0.0, lo_open=True),
+            "viscosity": rd.number(F, i, ["viscosity"], fl["viscosity"], lo=0.0),
+        }
+        if "sound_speed" in fl:
+            fkw["sound_speed"] = rd.number(F, i, ["sound_speed"], fl["sound_speed"], lo=0.0, lo_open=True)
+        if "gamma" in fl:
+            fkw["gamma"] = rd.number(F, i, ["gamma"], fl["gamma"], lo=1.0, hi=10.0)
+        if "background_pressure" in fl:
+            fkw["background_pressure"] = rd.number(F, i, ["background_pressure"], fl["background_pressure"], lo=0.0)
+        scene.add_fluid(Fluid(**fkw))
+    names = [f.name for f in scene.fluids]
+
+    # [[region]]
+    R = "region"
+    for i, rg in enumerate(data["region"]):
+        rd.check_keys(R, i, rg, REGION_KEYS)
+        for req in ("fluid", "shape"):
+            if req not in rg:
+                raise CaseError(path, rd.loc.find(R, i, []), f"region[{i}].{req}", "missing (required)")
+        fluid = rd.string(R, i, ["fluid"], rg["fluid"])
+        if fluid not in names:
+            raise rd.fail(R, i, ["fluid"], f"{fluid!r} is not a [[fluid]] name (known: {', '.join(names)})")
+        shape_t = rd.table(R, i, ["shape"], rg["shape"])
+        if len(shape_t) != 1:
+            raise rd.fail(R, i, ["shape"], "must hold exactly one shape: { box = { min, max } } or { disk = { center, radius } }")
+        (kind, spec), = shape_t.items()
+        if kind == "box":
+            spec = rd.table(R, i, ["shape", "box"], spec)
+            rd.check_keys(R, i, spec, ["min", "max"], prefix=["shape", "box"])
+            for req in ("min", "max"):
+                if req not in spec:
+                    raise rd.fail(R, i, ["shape", "box"], f"missing {req!r}")
+            shape: Box | Disk = Box(rd.vector(R, i, ["shape", "box", "min"], spec["min"], dim),
+                                    rd.vector(R, i, ["shape", "box", "max"], spec["max"], dim))
+        elif kind == "disk":
+            spec = rd.table(R, i, ["shape", "disk"], spec)
+            rd.check_keys(R, i, spec, ["center", "radius"], prefix=["shape", "disk"])
+            for req in ("center", "radius"):
+                if req not in spec:
+                    raise rd.fail(R, i, ["shape", "disk"], f"missing {req!r}")
+            shape = Disk(rd.vector(R, i, ["shape", "disk", "center"], spec["center"], dim),
+                         rd.number(R, i, ["shape", "disk", "radius"], spec["radius"], lo=0.0, lo_open=True))
+        else:
+            hint = " (not supported by this version)" if kind == "cap" else ""
+            raise rd.fail(R, i, ["shape", kind], f"unknown shape{hint} (allowed: box, disk)")
+        rkw: dict[str, Any] = {}
+        if "velocity" in rg:
+            rkw["velocity"] = rd.vector(R, i, ["velocity"], rg["velocity"], dim)
+        if "temperature" in rg:
+            rkw["temperature"] = rd.number(R, i, ["temperature"], rg["temperature"], lo=0.0, lo_open=True)
+        try:
+            scene.add_region(fluid, shape, **rkw)
+        except ValueError as exc:
+            raise _scene_error(path, rd.loc.find(R, i, ["shape"]), f"region[{i}]", exc) from None
+
+    # [[wall]]
+    W = "wall"
+    sides = list(_side_axes(dim))
+    for i, wl in enumerate(data.get("wall", [])):
+        rd.check_keys(W, i, wl, WALL_KEYS)
+        if "side" not in wl:
+            raise CaseError(path, rd.loc.find(W, i, []), f"wall[{i}].side", "missing (required)")
+        side = rd.choice(W, i, ["side"], wl["side"], sides)
+        slip = rd.choice(W, i, ["slip"], wl["slip"], list(WALL_SLIP)) if "slip" in wl else None
+        velocity = rd.vector(W, i, ["velocity"], wl["velocity"], dim) if "velocity" in wl else None
+        try:
+            scene.add_wall(side, velocity=velocity, slip=slip)
+        except ValueError as exc:
+            raise _scene_error(path, rd.loc.find(W, i, ["side"]), f"wall[{i}]", exc) from None
+    if len({w.slip or scene.wall_slip for w in scene.walls}) > 1:
+        raise CaseError(path, rd.loc.find(W, 0, ["slip"]), "wall.slip",
+                        "every wall must have the same slip condition in this version")
+
+    try:  # the lattice must fit the domain (periodic and walled axes)
+        scene.cells_per_axis()
+    except ValueError as exc:
+        raise CaseError(path, rd.loc.find(S, None, ["dx"]), "simulation.dx", str(exc)) from None
+
+    scene.case_text = text
+    scene.case_path = path
+    return scene, run
+
+
+def load_case_text(text: str, path: str = "<case>") -> tuple[Scene, dict[str, Any]]:
+    """Parse case-file text; ``path`` is only used in messages."""
+    return _parse(text, path)
+
+
+def load_case(path: str | os.PathLike) -> tuple[Scene, dict[str, Any]]:
+    """Read a case file (or a built-in case by name, see ``marangoni cases``).
+
+    Returns ``(scene, run_options)``; ``run_options`` holds ``t_end``, ``output_every``
+    and ``max_wall_s`` when given.  Build and run with
+    ``scene.build().run(opts["t_end"], every=opts["output_every"], output=...)``.
+    """
+    p = Path(path)
+    if not p.exists():
+        from .cases import resolve_case
+
+        resolved = resolve_case(str(path))
+        if resolved is None:
+            raise FileNotFoundError(f"{path}: no such case file or built-in case (see `marangoni cases`)")
+        if callable(resolved):
+            return resolved()
+        p = resolved
+    return _parse(p.read_text(), str(p))
+
+
+# --------------------------------------------------------------------------------------
+# Writing: a scene as an equivalent case file
+# --------------------------------------------------------------------------------------
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        x = float(v)
+        if math.isnan(x):
+            return "nan"
+        if math.isinf(x):
+            return "inf" if x > 0 else "-inf"
+        return repr(x)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + " }"
+    raise ValueError(f"cannot write {v!r} to TOML")
+
+
+def scene_to_toml(scene: Scene, run_options: dict[str, Any] | None = None) -> str:
+    """The case-file text that rebuilds ``scene`` (raises ValueError for values a case
+    file cannot hold, such as velocity functions)."""
+    d = scene.to_dict()
+    sim: dict[str, Any] = {"dim": d["dim"], "dx": d["dx"]}
+    for key in ("t_end", "output_every", "max_wall_s"):
+        if run_options and run_options.get(key) is not None:
+            sim[key] = run_options[key]
+    sim.update({"h_factor": d["h_factor"], "kernel": d["kernel"], "smoothing": d["smoothing"]})
+    a, b = d["artificial_viscosity"]
+    sim["artificial_viscosity"] = [a, b] if b else a
+    sim["density_diffusion"] = d["density_diffusion"]
+    if d["velocity_scale"] is not None:
+        sim["velocity_scale"] = d["velocity_scale"]
+    sim["hydrostatic"] = d["hydrostatic"]
+    if scene._wall_layers is not None:
+        sim["wall_layers"] = scene._wall_layers
+    sim["wall_slip"] = d["wall_slip"]
+    sim["threads"] = d["threads"]
+    if d["dt"] is not None:
+        sim["dt"] = d["dt"]
+    sim["dt_override"] = d["dt_override"]
+    sim["cfl"] = d["cfl"]
+    out = ["# written by marangoni from a Python scene", "[simulation]"]
+    out += [f"{k} = {_toml_value(v)}" for k, v in sim.items()]
+    out += ["", "[domain]", f"min = {_toml_value(d['domain_min'])}", f"max = {_toml_value(d['domain_max'])}",
+            f"periodic = {_toml_value(d['periodic'])}", f"gravity = {_toml_value(d['gravity'])}"]
+    for f in d["fluids"]:
+        out += ["", "[[fluid]]"] + [f"{k} = {_toml_value(v)}" for k, v in f.items() if v is not None]
+    for r in d["regions"]:
+        for key in ("velocity", "temperature"):
+            if isinstance(r[key], str):
+                raise ValueError(f"region {key} given as a function cannot be written to a case file")
+        out += ["", "[[region]]", f"fluid = {_toml_value(r['fluid'])}", f"shape = {_toml_value(r['shape'])}"]
+        out += [f"{k} = {_toml_value(r[k])}" for k in ("velocity", "temperature") if r[k] is not None]
+    for w in d["walls"]:
+        out += ["", "[[wall]]", f"side = {_toml_value(w['side'])}"]
+        out += [f"{k} = {_toml_value(w[k])}" for k in ("slip", "velocity") if w[k] is not None]
+    return "\n".join(out) + "\n"

@@ -1,0 +1,24 @@
+"""Exceptions raised by the engine, importable without it.
+
+When the compiled engine ``marangoni._core`` is present these *are* its classes, so
+``except marangoni.InstabilityError`` catches what the engine raises.  Without it,
+stand-in classes with the same bases keep ``import marangoni`` working (scene building,
+case files, output reading and plotting need no engine).
+"""
+
+from __future__ import annotations
+
+__all__ = ["InstabilityError", "StabilityLimitError", "CORE_AVAILABLE"]
+
+try:
+    from ._core import InstabilityError, StabilityLimitError  # type: ignore[attr-defined]
+
+    CORE_AVAILABLE = True
+except ImportError:  # engine not built: scene/case/io/plot still work
+    CORE_AVAILABLE = False
+
+    class InstabilityError(RuntimeError):  # type: ignore[no-redef]
+        """The state became non-finite or unstable, or a particle left the domain."""
+
+    class StabilityLimitError(ValueError):  # type: ignore[no-redef]
+        """A user-fixed time step exceeds a stability limit."""

@@ -1,0 +1,404 @@
+"""HDF5 run files with an XDMF sidecar, and their reader.
+
+Layout of one run file (DESIGN §6)::
+
+    /meta                       attrs: case (text), version, options (JSON), run (JSON),
+                                       scene (JSON), dim, n_particles, created,
+                                       failed (bool), error (text)
+    /steps/NNNNNN/<field>       position (N, D), velocity (N, D), density, pressure, mass,
+                                h (float64), phase (uint32), kind (uint8), ...
+                                attrs: time, step, failed
+    /diagnostics/<name>         1-D, one entry per written step: step, time, dt,
+                                kinetic_energy, max_speed, density_variation,
+                                binding_limit (string)
+
+``NNNNNN`` is the step count, zero-padded to six digits.  The file is flushed after every
+step so a crash loses nothing written before it.  ``run.xdmf`` next to ``run.h5`` is
+rewritten with every step: a temporal collection of Polyvertex grids that ParaView opens
+directly (XDMF 2, the "Xdmf Reader").
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time as _time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterator, Mapping
+from xml.sax.saxutils import escape, quoteattr
+
+import h5py
+import numpy as np
+
+__all__ = ["RunWriter", "Run", "Frame", "load", "write_xdmf", "xdmf_text", "FIELD_DTYPES"]
+
+#: Storage type of the standard fields; other fields keep their own dtype.
+FIELD_DTYPES: dict[str, Any] = {
+    "position": np.float64,
+    "velocity": np.float64,
+    "acceleration": np.float64,
+    "density": np.float64,
+    "pressure": np.float64,
+    "mass": np.float64,
+    "h": np.float64,
+    "temperature": np.float64,
+    "phase": np.uint32,
+    "kind": np.uint8,
+}
+STRING_DIAGNOSTICS = ("binding_limit",)
+_STR = h5py.string_dtype()
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+def step_name(step: int) -> str:
+    """Group name of a step: the step count, zero-padded to six digits."""
+    return f"{int(step):06d}"
+
+
+class RunWriter:
+    """Writes one run: metadata, particle snapshots, diagnostics, and the XDMF sidecar.
+
+    Use as a context manager, or call :meth:`close`.  ``mode="a"`` continues an existing
+    file written by this class.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike,
+        *,
+        dim: int,
+        n_particles: int,
+        case_text: str = "",
+        options: Mapping[str, Any] | None = None,
+        run_options: Mapping[str, Any] | None = None,
+        scene: Mapping[str, Any] | None = None,
+        version: str | None = None,
+        mode: str = "w",
+        xdmf: bool = True,
+    ) -> None:
+        self.path = Path(path)
+        if self.path.parent and not self.path.parent.exists():
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.xdmf_path = self.path.with_suffix(".xdmf") if xdmf else None
+        existing = mode == "a" and self.path.exists()
+        self._f = h5py.File(self.path, "a" if existing else "w")
+        if existing:
+            meta = self._f.require_group("meta")
+            if int(meta.attrs.get("dim", dim)) != dim or int(meta.attrs.get("n_particles", n_particles)) != n_particles:
+                self._f.close()
+                raise ValueError(
+                    f"{self.path}: cannot append: the file holds dim={meta.attrs.get('dim')}, "
+                    f"n_particles={meta.attrs.get('n_particles')}; this run has dim={dim}, n_particles={n_particles}"
+                )
+        else:
+            meta = self._f.create_group("meta")
+            meta.attrs["case"] = case_text or ""
+            meta.attrs["version"] = version or _version()
+            meta.attrs["options"] = json.dumps(dict(options or {}), default=_json_default)
+            meta.attrs["run"] = json.dumps(dict(run_options or {}), default=_json_default)
+            meta.attrs["scene"] = json.dumps(dict(scene or {}), default=_json_default)
+            meta.attrs["dim"] = int(dim)
+            meta.attrs["n_particles"] = int(n_particles)
+            meta.attrs["created"] = _time.strftime("%Y-%m-%dT%H:%M:%S%z")
+            meta.attrs["failed"] = False
+            meta.attrs["error"] = ""
+            self._f.create_group("steps")
+            self._f.create_group("diagnostics")
+        self.dim = dim
+        self.n_particles = n_particles
+        self._f.flush()
+
+    # -- context manager -------------------------------------------------------------
+    def __enter__(self) -> "RunWriter":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    @property
+    def closed(self) -> bool:
+        return not bool(self._f)
+
+    def close(self) -> None:
+        """Flush and close (idempotent)."""
+        if self._f:
+            self._f.flush()
+            self._f.close()
+
+    def has_step(self, step: int) -> bool:
+        return step_name(step) in self._f["steps"]
+
+    def write_frame(self, step: int, time: float, fields: Mapping[str, np.ndarray], *, failed: bool = False) -> str:
+        """Write one snapshot (replacing an earlier one of the same step); returns its group path."""
+        arrays = {}
+        for key, value in fields.items():
+            arr = np.asarray(value)
+            if key in FIELD_DTYPES:
+                arr = arr.astype(FIELD_DTYPES[key], copy=False)
+            if arr.ndim == 0 or arr.shape[0] != self.n_particles:
+                raise ValueError(f"field {key!r}: shape {arr.shape}, expected ({self.n_particles}, ...)")
+            arrays[key] = arr
+        steps = self._f["steps"]
+        name = step_name(step)
+        if name in steps:
+            del steps[name]
+        g = steps.create_group(name)
+        g.attrs["time"] = float(time)
+        g.attrs["step"] = int(step)
+        g.attrs["failed"] = bool(failed)
+        for key, arr in arrays.items():
+            g.create_dataset(key, data=arr)
+        self._f.flush()
+        if self.xdmf_path is not None:
+            write_xdmf(self._f, self.xdmf_path)
+        return g.name
+
+    def append_diagnostics(self, row: Mapping[str, Any]) -> None:
+        """Append one row of diagnostics (numbers, or strings for ``binding_limit``).
+
+        Columns stay equally long: a value missing from a row is NaN (or "")."""
+        d = self._f["diagnostics"]
+        n = _diag_length(d)
+        for key, value in row.items():
+            is_str = isinstance(value, str)
+            if key not in d:
+                ds = d.create_dataset(key, shape=(n,), maxshape=(None,), dtype=_STR if is_str else np.float64, chunks=(256,))
+                if n and not is_str:
+                    ds[:] = np.nan
+            ds = d[key]
+            ds.resize((n + 1,))
+            ds[n] = value if is_str else float(value)
+        for key in d:
+            ds = d[key]
+            if ds.shape[0] < n + 1:
+                ds.resize((n + 1,))
+                ds[n] = "" if ds.dtype.kind == "O" else np.nan
+        self._f.flush()
+
+    def mark_failed(self, message: str) -> None:
+        """Record in /meta that the run failed, and why."""
+        self._f["meta"].attrs["failed"] = True
+        self._f["meta"].attrs["error"] = str(message)
+        self._f.flush()
+
+
+def _diag_length(d: h5py.Group) -> int:
+    return max((d[k].shape[0] for k in d), default=0)
+
+
+def _json_default(o: Any) -> Any:
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, Path):
+        return str(o)
+    return repr(o)
+
+
+# --------------------------------------------------------------------------------------
+# XDMF
+# --------------------------------------------------------------------------------------
+
+_XDMF_NUMBER = {
+    "f": lambda it: ("Float", it),
+    "i": lambda it: ("Int", it),
+    "u": lambda it: ("UChar", 1) if it == 1 else ("UInt", it),
+    "b": lambda it: ("UChar", 1),
+}
+
+
+def _number_type(dtype: np.dtype) -> tuple[str, int]:
+    kind = dtype.kind
+    if kind == "i" and dtype.itemsize == 1:
+        return "Char", 1
+    return _XDMF_NUMBER[kind](dtype.itemsize)
+
+
+def _data_item(h5_name: str, ds: h5py.Dataset) -> str:
+    number, precision = _number_type(ds.dtype)
+    dims = " ".join(str(s) for s in ds.shape)
+    return (
+        f'<DataItem Dimensions="{dims}" NumberType="{number}" Precision="{precision}" Format="HDF">'
+        f"{escape(h5_name)}:{escape(ds.name)}</DataItem>"
+    )
+
+
+def xdmf_text(f: h5py.File, h5_name: str) -> str:
+    """XDMF 2 text for every step in the open run file ``f``; ``h5_name`` is how the
+    XDMF file refers to the HDF5 file (a relative name: both live side by side)."""
+    dim = int(f["meta"].attrs["dim"])
+    geometry = "XY" if dim == 2 else "XYZ"
+    lines = [
+        '<?xml version="1.0" ?>',
+        '<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>',
+        '<Xdmf Version="2.0">',
+        "  <Domain>",
+        '    <Grid Name="particles" GridType="Collection" CollectionType="Temporal">',
+    ]
+    steps = f["steps"]
+    for name in sorted(steps, key=int):
+        g = steps[name]
+        if "position" not in g:
+            continue
+        n = g["position"].shape[0]
+        t = float(g.attrs["time"])
+        lines += [
+            f'      <Grid Name={quoteattr("step_" + name)} GridType="Uniform">',
+            f'        <Time Value="{t!r}" />',
+            f'        <Topology TopologyType="Polyvertex" NumberOfElements="{n}" NodesPerElement="1" />',
+            f'        <Geometry GeometryType="{geometry}">',
+            f"          {_data_item(h5_name, g['position'])}",
+            "        </Geometry>",
+        ]
+        for key in sorted(g):
+            if key == "position":
+                continue
+            ds = g[key]
+            if not isinstance(ds, h5py.Dataset) or ds.shape[:1] != (n,) or ds.dtype.kind not in "fiub":
+                continue
+            if ds.ndim == 1:
+                kind = "Scalar"
+            elif ds.ndim == 2 and ds.shape[1] in (2, 3):
+                kind = "Vector"
+            else:
+                continue
+            lines += [
+                f'        <Attribute Name={quoteattr(key)} AttributeType="{kind}" Center="Node">',
+                f"          {_data_item(h5_name, ds)}",
+                "        </Attribute>",
+            ]
+        lines.append("      </Grid>")
+    lines += ["    </Grid>", "  </Domain>", "</Xdmf>", ""]
+    return "\n".join(lines)
+
+
+def write_xdmf(h5: h5py.File | str | os.PathLike, xdmf_path: str | os.PathLike | None = None) -> Path:
+    """(Re)write the XDMF sidecar of a run file; returns its path.  Written atomically."""
+    if isinstance(h5, h5py.File):
+        h5_path = Path(h5.filename)
+        target = Path(xdmf_path) if xdmf_path is not None else h5_path.with_suffix(".xdmf")
+        text = xdmf_text(h5, os.path.relpath(h5_path, target.parent))
+    else:
+        h5_path = Path(h5)
+        target = Path(xdmf_path) if xdmf_path is not None else h5_path.with_suffix(".xdmf")
+        with h5py.File(h5_path, "r") as f:
+            text = xdmf_text(f, os.path.relpath(h5_path, target.parent))
+    tmp = target.with_name(target.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, target)
+    return target
+
+
+# --------------------------------------------------------------------------------------
+# Reading
+# --------------------------------------------------------------------------------------
+
+
+class Frame(dict):
+    """One snapshot: field name -> numpy array, plus ``time``, ``step`` and ``failed``."""
+
+    time: float
+    step: int
+    failed: bool
+
+    def __init__(self, data: Mapping[str, np.ndarray], time: float, step: int, failed: bool = False) -> None:
+        super().__init__(data)
+        self.time = time
+        self.step = step
+        self.failed = failed
+
+    @property
+    def speed(self) -> np.ndarray:
+        """|velocity| per particle."""
+        return np.linalg.norm(self["velocity"], axis=1)
+
+
+@dataclass
+class Run:
+    """A run file opened for reading (the file is opened per access, so a run that is
+    still being written can be read)."""
+
+    path: Path
+    meta: dict[str, Any]
+    steps: list[int]
+    times: np.ndarray
+    diagnostics: dict[str, np.ndarray]
+
+    @property
+    def dim(self) -> int:
+        return int(self.meta["dim"])
+
+    @property
+    def failed(self) -> bool:
+        return bool(self.meta.get("failed", False))
+
+    def __len__(self) -> int:
+        return len(self.steps)
+
+    def frame(self, k: int = -1) -> Frame:
+        """The k-th written snapshot (negative k counts from the end)."""
+        step = self.steps[k]
+        with h5py.File(self.path, "r") as f:
+            g = f["steps"][step_name(step)]
+            data = {key: g[key][()] for key in g}
+            return Frame(data, float(g.attrs["time"]), int(g.attrs["step"]), bool(g.attrs.get("failed", False)))
+
+    def frames(self) -> Iterator[Frame]:
+        for k in range(len(self.steps)):
+            yield self.frame(k)
+
+    def __repr__(self) -> str:
+        span = f"t = {self.times[0]:.4g} .. {self.times[-1]:.4g} s" if len(self.times) else "no steps"
+        return f"Run({str(self.path)!r}, dim={self.dim}, n_particles={self.meta.get('n_particles')}, {len(self)} steps, {span})"
+
+
+def _resolve(path: str | os.PathLike) -> Path:
+    p = Path(path)
+    if p.is_dir():
+        found = sorted(p.glob("*.h5"))
+        if len(found) != 1:
+            raise FileNotFoundError(f"{p}: expected exactly one .h5 run file, found {[x.name for x in found]}")
+        return found[0]
+    if p.suffix == ".xdmf":
+        p = p.with_suffix(".h5")
+    if not p.exists():
+        raise FileNotFoundError(f"{p}: no such run file")
+    return p
+
+
+def load(path: str | os.PathLike) -> Run:
+    """Open a run: an ``.h5`` file, its ``.xdmf`` sidecar, or a directory holding one run."""
+    p = _resolve(path)
+    with h5py.File(p, "r") as f:
+        if "meta" not in f or "steps" not in f:
+            raise ValueError(f"{p}: not a marangoni run file (no /meta or /steps)")
+        meta: dict[str, Any] = {}
+        for key, value in f["meta"].attrs.items():
+            if isinstance(value, bytes):
+                value = value.decode()
+            if isinstance(value, np.generic):
+                value = value.item()
+            if key in ("options", "run", "scene") and isinstance(value, str):
+                try:
+                    value = json.loads(value) if value else {}
+                except json.JSONDecodeError:
+                    pass
+            meta[key] = value
+        names = sorted(f["steps"], key=int)
+        steps = [int(f["steps"][n].attrs["step"]) for n in names]
+        times = np.array([float(f["steps"][n].attrs["time"]) for n in names])
+        diagnostics: dict[str, np.ndarray] = {}
+        for key in f.get("diagnostics", {}):
+            ds = f["diagnostics"][key]
+            if ds.dtype.kind == "O":
+                diagnostics[key] = np.array(ds.asstr()[()], dtype=str)
+            else:
+                diagnostics[key] = ds[()]
+    return Run(p, meta, steps, times, diagnostics)

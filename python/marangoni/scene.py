@@ -1,0 +1,808 @@
+"""Declarative scenes: fluids, regions and walls on a particle lattice.
+
+A :class:`Scene` describes *what* to simulate; :meth:`Scene.build` turns it into the
+particle arrays and the configuration dictionary of the engine and returns a
+:class:`marangoni.Simulation`.  The only physics here is geometry (which lattice site
+holds which fluid or wall) and, on request, the inverse of the Tait equation of state
+for a hydrostatic initial density.
+
+Lattice
+    Cell-centred and square: along every axis ``x = domain_min + (i + 0.5) dx``.  Every
+    particle has mass ``rho0 dx**dim`` and smoothing length ``h = h_factor dx``.
+Regions
+    Added in order; a later region overwrites earlier ones on the lattice sites it covers.
+Walls
+    ``wall_layers`` layers of dummy particles on the same lattice, *outside* the fluid box
+    ``[domain_min, domain_max]``.  Corners between two walled sides are filled; corner
+    particles take the velocity of the wall added last.
+Sides
+    2D: ``left``/``right`` (x), ``bottom``/``top`` (y).
+    3D: ``left``/``right`` (x), ``front``/``back`` (y), ``bottom``/``top`` (z).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence, Union
+
+import numpy as np
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .simulation import Simulation
+
+__all__ = ["Fluid", "Box", "Disk", "Wall", "Region", "Scene", "KERNELS", "SMOOTHING", "WALL_SLIP"]
+
+KERNELS = ("cubic_spline", "wendland_c2")
+SMOOTHING = ("fixed", "grad_h")
+WALL_SLIP = ("no_slip", "free_slip")
+#: Kernel support radius in units of h (both kernels have support 2h).
+KERNEL_SUPPORT = {"cubic_spline": 2.0, "wendland_c2": 2.0}
+#: Default safety factors of the time-step limits (DESIGN §5).
+DEFAULT_CFL = {"acoustic": 0.25, "viscous": 0.125, "force": 0.25}
+#: Upper bounds of the safety factors (the engine's allowed range).
+CFL_MAX = {"acoustic": 1.0, "viscous": 0.5, "force": 1.0}
+#: A periodic axis must be at least this many kernel supports long (the cell list's need).
+PERIODIC_MIN_SUPPORTS = 3
+#: Refuse scenes larger than this: almost always a unit mistake in dx or the domain.
+MAX_PARTICLES = 50_000_000
+#: Sound speed = SOUND_SPEED_FACTOR x velocity scale (Mach 0.1, density variation ~1 %).
+SOUND_SPEED_FACTOR = 10.0
+
+Vector = Sequence[float]
+VelocityLike = Union[None, Vector, Callable[[np.ndarray], np.ndarray]]
+ScalarLike = Union[None, float, Callable[[np.ndarray], np.ndarray]]
+
+
+def _err(field_name: str, value: Any, allowed: str) -> ValueError:
+    """The one error format: which field, the value given, and what is allowed."""
+    return ValueError(f"{field_name} = {value!r}: must be {allowed}")
+
+
+def _finite(name: str, v: Any) -> float:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise _err(name, v, "a number") from None
+    if not math.isfinite(x):
+        raise _err(name, v, "a finite number")
+    return x
+
+
+def _positive(name: str, v: Any) -> float:
+    x = _finite(name, v)
+    if x <= 0.0:
+        raise _err(name, v, "a finite number > 0")
+    return x
+
+
+def _vector(name: str, v: Any, dim: int) -> np.ndarray:
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        raise _err(name, v, f"a list of {dim} numbers") from None
+    if a.shape != (dim,):
+        raise _err(name, v, f"a list of {dim} numbers (dim = {dim})")
+    if not np.all(np.isfinite(a)):
+        raise _err(name, v, f"a list of {dim} finite numbers")
+    return a
+
+
+def _side_axes(dim: int) -> dict[str, tuple[int, int]]:
+    """Side name -> (axis, 0 for the low end / 1 for the high end)."""
+    if dim == 2:
+        return {"left": (0, 0), "right": (0, 1), "bottom": (1, 0), "top": (1, 1)}
+    return {"left": (0, 0), "right": (0, 1), "front": (1, 0), "back": (1, 1), "bottom": (2, 0), "top": (2, 1)}
+
+
+# --------------------------------------------------------------------------------------
+# Materials and shapes
+# --------------------------------------------------------------------------------------
+
+
+@dataclass
+class Fluid:
+    """A fluid phase with a Tait equation of state.
+
+    Parameters
+    ----------
+    name: unique name, used by regions and in messages.
+    density: reference density rho0 [kg/m^3].
+    viscosity: *dynamic* viscosity mu [Pa s] (water: 1.0e-3, not the kinematic 1.0e-6).
+    sound_speed: artificial sound speed c0 [m/s]; ``None`` = 10 x the scene's velocity scale.
+    gamma: Tait exponent (7 for water-like liquids), in [1, 10].
+    background_pressure: constant added to the Tait pressure [Pa].
+    """
+
+    name: str
+    density: float
+    viscosity: float
+    sound_speed: float | None = None
+    gamma: float = 7.0
+    background_pressure: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise _err("fluid.name", self.name, "a non-empty string")
+        n = f"fluid '{self.name}'"
+        self.density = _positive(f"{n}: density", self.density)
+        self.viscosity = _finite(f"{n}: viscosity", self.viscosity)
+        if self.viscosity < 0.0:
+            raise _err(f"{n}: viscosity", self.viscosity, ">= 0 (dynamic viscosity in Pa s)")
+        if self.sound_speed is not None:
+            self.sound_speed = _positive(f"{n}: sound_speed", self.sound_speed)
+        self.gamma = _finite(f"{n}: gamma", self.gamma)
+        if not 1.0 <= self.gamma <= 10.0:
+            raise _err(f"{n}: gamma", self.gamma, "in [1, 10]")
+        self.background_pressure = _finite(f"{n}: background_pressure", self.background_pressure)
+        if self.background_pressure < 0.0:
+            raise _err(f"{n}: background_pressure", self.background_pressure, ">= 0 Pa")
+
+
+@dataclass
+class Box:
+    """Axis-aligned box ``[min, max]`` (closed)."""
+
+    min: Vector
+    max: Vector
+
+    @property
+    def dim(self) -> int:
+        return len(self.min)
+
+    def validate(self, dim: int, name: str = "box") -> None:
+        lo = _vector(f"{name}.min", self.min, dim)
+        hi = _vector(f"{name}.max", self.max, dim)
+        for k in range(dim):
+            if hi[k] <= lo[k]:
+                raise _err(f"{name}.max[{k}]", float(hi[k]), f"> {name}.min[{k}] = {lo[k]!r}")
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.asarray(self.min, float), np.asarray(self.max, float)
+
+    def contains(self, points: np.ndarray, tol: float = 0.0) -> np.ndarray:
+        lo, hi = self.bounds()
+        return np.all((points >= lo - tol) & (points <= hi + tol), axis=1)
+
+
+@dataclass
+class Disk:
+    """Disk (2D) or ball (3D) of the given centre and radius (closed)."""
+
+    center: Vector
+    radius: float
+
+    def validate(self, dim: int, name: str = "disk") -> None:
+        _vector(f"{name}.center", self.center, dim)
+        _positive(f"{name}.radius", self.radius)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        c = np.asarray(self.center, float)
+        return c - self.radius, c + self.radius
+
+    def contains(self, points: np.ndarray, tol: float = 0.0) -> np.ndarray:
+        c = np.asarray(self.center, float)
+        r = float(self.radius) + tol
+        return np.sum((points - c) ** 2, axis=1) <= r * r
+
+
+Shape = Union[Box, Disk]
+
+
+@dataclass
+class Wall:
+    """Dummy-particle wall on one non-periodic side of the fluid box.
+
+    ``velocity`` must be tangential (a sliding lid); ``slip`` overrides the scene's
+    ``wall_slip`` (all walls of a scene must currently agree).
+    """
+
+    side: str
+    velocity: Vector | None = None
+    slip: str | None = None
+
+
+@dataclass
+class Region:
+    """A fluid placed in a shape, with an optional initial velocity and temperature."""
+
+    fluid: str
+    shape: Shape
+    velocity: VelocityLike = None
+    temperature: ScalarLike = None
+
+
+# --------------------------------------------------------------------------------------
+# Scene
+# --------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Lattice:
+    """Particle arrays produced from a scene, plus what the config needs."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    phase: np.ndarray
+    kind: np.ndarray
+    temperature: np.ndarray | None
+    wall_side: np.ndarray  # index into scene.walls for wall particles, -1 for fluid
+    n_cells: np.ndarray  # fluid cells per axis
+    fluid_index: np.ndarray  # (n_fluid, D) integer lattice index of each fluid particle
+
+
+class Scene:
+    """A declarative particle scene.
+
+    Parameters
+    ----------
+    dim: 2 or 3.
+    dx: particle spacing [m].
+    domain_min, domain_max: corners of the fluid box [m]; walls go outside it.
+    periodic: per-axis periodicity (default: none).
+    h_factor: h = h_factor dx, in [1.0, 2.0].
+    kernel: ``"cubic_spline"`` or ``"wendland_c2"``.
+    smoothing: ``"fixed"`` or ``"grad_h"`` (variable h, paper eqs 5–8).
+    gravity: body acceleration [m/s^2] (default zero).
+    wall_layers: wall thickness in particles (default ``ceil(support/dx)``).
+    wall_slip: ``"no_slip"`` or ``"free_slip"``.
+    artificial_viscosity: Monaghan alpha, or ``(alpha, beta)``.
+    density_diffusion: delta of the delta-SPH density diffusion (Fourtakas et al. 2019 form,
+        hydrostatic-corrected); 0 = off, 0.1 usual for long runs under gravity.
+    dt: fixed time step [s] (``None`` = automatic); ``dt_override`` runs a fixed dt above
+        a stability limit anyway.
+    threads: worker threads (0 = all cores).
+    velocity_scale: typical flow speed [m/s], used for default sound speeds.
+    cfl: overrides of the time-step safety factors ``{"acoustic", "viscous", "force"}``.
+    hydrostatic: start from the hydrostatic density instead of rho0.
+    """
+
+    def __init__(
+        self,
+        dim: int = 2,
+        dx: float | None = None,
+        domain_min: Vector | None = None,
+        domain_max: Vector | None = None,
+        periodic: Sequence[bool] | None = None,
+        h_factor: float = 1.3,
+        kernel: str = "cubic_spline",
+        smoothing: str = "fixed",
+        gravity: Vector | None = None,
+        wall_layers: int | None = None,
+        wall_slip: str = "no_slip",
+        artificial_viscosity: float | Sequence[float] = 0.0,
+        density_diffusion: float = 0.0,
+        dt: float | None = None,
+        dt_override: bool = False,
+        threads: int = 0,
+        velocity_scale: float | None = None,
+        cfl: Mapping[str, float] | None = None,
+        hydrostatic: bool = False,
+    ) -> None:
+        if dim not in (2, 3) or isinstance(dim, bool):
+            raise _err("dim", dim, "2 or 3")
+        self.dim = int(dim)
+        self.dx = _positive("dx", dx)
+        if domain_min is None or domain_max is None:
+            raise _err("domain_min/domain_max", (domain_min, domain_max), f"two lists of {dim} numbers")
+        self.domain_min = _vector("domain_min", domain_min, self.dim)
+        self.domain_max = _vector("domain_max", domain_max, self.dim)
+        for k in range(self.dim):
+            if self.domain_max[k] <= self.domain_min[k]:
+                raise _err(f"domain_max[{k}]", float(self.domain_max[k]), f"> domain_min[{k}] = {self.domain_min[k]!r}")
+        if periodic is None:
+            periodic = [False] * self.dim
+        if len(periodic) != self.dim or not all(isinstance(p, (bool, np.bool_)) for p in periodic):
+            raise _err("periodic", periodic, f"a list of {self.dim} booleans")
+        self.periodic = tuple(bool(p) for p in periodic)
+        self.h_factor = _finite("h_factor", h_factor)
+        if not 1.0 <= self.h_factor <= 2.0:
+            raise _err("h_factor", h_factor, "in [1.0, 2.0] (h = h_factor dx)")
+        if kernel not in KERNELS:
+            raise _err("kernel", kernel, f"one of {', '.join(KERNELS)}")
+        self.kernel = kernel
+        if smoothing not in SMOOTHING:
+            raise _err("smoothing", smoothing, f"one of {', '.join(SMOOTHING)}")
+        self.smoothing = smoothing
+        self.gravity = np.zeros(self.dim) if gravity is None else _vector("gravity", gravity, self.dim)
+        if wall_layers is not None:
+            if isinstance(wall_layers, bool) or not isinstance(wall_layers, (int, np.integer)) or not 1 <= wall_layers <= 10:
+                raise _err("wall_layers", wall_layers, "an integer in [1, 10]")
+            wall_layers = int(wall_layers)
+        self._wall_layers = wall_layers
+        if wall_slip not in WALL_SLIP:
+            raise _err("wall_slip", wall_slip, f"one of {', '.join(WALL_SLIP)}")
+        self.wall_slip = wall_slip
+        self.artificial_viscosity = self._parse_av(artificial_viscosity)
+        self.density_diffusion = _finite("density_diffusion", density_diffusion)
+        if not 0.0 <= self.density_diffusion <= 1.0:
+            raise _err("density_diffusion", density_diffusion, "in [0, 1] (delta of delta-SPH; 0.1 is usual)")
+        self.dt = None if dt is None else _positive("dt", dt)
+        self.dt_override = bool(dt_override)
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
+            raise _err("threads", threads, "an integer >= 0 (0 = all cores)")
+        self.threads = int(threads)
+        self.velocity_scale = None if velocity_scale is None else _positive("velocity_scale", velocity_scale)
+        self.cfl = dict(DEFAULT_CFL)
+        for key, value in (cfl or {}).items():
+            if key not in DEFAULT_CFL:
+                raise _err("cfl", key, f"a key among {', '.join(DEFAULT_CFL)}")
+            v = _finite(f"cfl.{key}", value)
+            if not 0.0 < v <= CFL_MAX[key]:
+                raise _err(f"cfl.{key}", value, f"in (0, {CFL_MAX[key]}]")
+            self.cfl[key] = v
+        self.hydrostatic = bool(hydrostatic)
+        self.fluids: list[Fluid] = []
+        self.regions: list[Region] = []
+        self.walls: list[Wall] = []
+        #: Source text stored in the output's /meta (set by the case-file loader).
+        self.case_text: str | None = None
+        self.case_path: str | None = None
+
+    # ---- helpers -------------------------------------------------------------------
+
+    @staticmethod
+    def _parse_av(av: Any) -> tuple[float, float]:
+        if isinstance(av, Mapping):
+            alpha, beta = av.get("alpha", 0.0), av.get("beta", 0.0)
+        elif isinstance(av, (list, tuple)):
+            if len(av) != 2:
+                raise _err("artificial_viscosity", av, "alpha or (alpha, beta)")
+            alpha, beta = av
+        else:
+            alpha, beta = av, 0.0
+        a = _finite("artificial_viscosity.alpha", alpha)
+        b = _finite("artificial_viscosity.beta", beta)
+        for name, v in (("alpha", a), ("beta", b)):
+            if not 0.0 <= v <= 10.0:
+                raise _err(f"artificial_viscosity.{name}", v, "in [0, 10]")
+        return a, b
+
+    @property
+    def h(self) -> float:
+        """Smoothing length h = h_factor dx [m]."""
+        return self.h_factor * self.dx
+
+    @property
+    def support(self) -> float:
+        """Kernel support radius [m]."""
+        return KERNEL_SUPPORT[self.kernel] * self.h
+
+    @property
+    def wall_layers(self) -> int:
+        """Wall thickness in particle layers (default: enough to fill the kernel support)."""
+        if self._wall_layers is not None:
+            return self._wall_layers
+        return int(math.ceil(self.support / self.dx - 1e-9))
+
+    def fluid(self, name: str) -> Fluid:
+        """The fluid called ``name``."""
+        for f in self.fluids:
+            if f.name == name:
+                return f
+        known = ", ".join(f.name for f in self.fluids) or "none defined yet"
+        raise _err("fluid", name, f"the name of a fluid added with add_fluid ({known})")
+
+    def fluid_index(self, name: str) -> int:
+        return self.fluids.index(self.fluid(name))
+
+    # ---- building the description ---------------------------------------------------
+
+    def add_fluid(self, fluid: Fluid) -> Fluid:
+        """Add a fluid phase; names must be unique.  Returns the fluid."""
+        if not isinstance(fluid, Fluid):
+            raise _err("add_fluid(fluid)", fluid, "a marangoni.Fluid")
+        if any(f.name == fluid.name for f in self.fluids):
+            raise _err("fluid.name", fluid.name, "unique (a fluid of that name already exists)")
+        self.fluids.append(fluid)
+        return fluid
+
+    def add_region(
+        self,
+        fluid: Fluid | str,
+        shape: Shape,
+        velocity: VelocityLike = None,
+        temperature: ScalarLike = None,
+    ) -> Region:
+        """Fill ``shape`` with ``fluid`` (overwriting earlier regions there).
+
+        ``velocity`` is a constant vector or a function ``f(positions (M, D)) -> (M, D)``;
+        ``temperature`` is a constant [K] or a function ``f(positions) -> (M,)``.
+        """
+        name = fluid.name if isinstance(fluid, Fluid) else fluid
+        self.fluid(name)  # raises for unknown names
+        k = len(self.regions)
+        label = f"region[{k}]"
+        if not isinstance(shape, (Box, Disk)):
+            raise _err(f"{label}.shape", shape, "a marangoni.Box or marangoni.Disk")
+        shape.validate(self.dim, f"{label}.shape")
+        lo, hi = shape.bounds()
+        tol = 1e-9 * max(float(np.max(self.domain_max - self.domain_min)), self.dx)
+        for a in range(self.dim):
+            if lo[a] < self.domain_min[a] - tol or hi[a] > self.domain_max[a] + tol:
+                raise _err(
+                    f"{label}.shape",
+                    shape,
+                    f"inside the domain; along axis {a} it spans [{lo[a]:.6g}, {hi[a]:.6g}] "
+                    f"but the domain is [{self.domain_min[a]:.6g}, {self.domain_max[a]:.6g}]",
+                )
+        if velocity is not None and not callable(velocity):
+            velocity = _vector(f"{label}.velocity", velocity, self.dim)
+        if temperature is not None and not callable(temperature):
+            temperature = _positive(f"{label}.temperature", temperature)
+        region = Region(name, shape, velocity, temperature)
+        self.regions.append(region)
+        return region
+
+    def add_wall(self, side: str | Wall, velocity: Vector | None = None, slip: str | None = None) -> Wall:
+        """Put a dummy-particle wall on ``side`` (see the module docstring for side names)."""
+        wall = side if isinstance(side, Wall) else Wall(side, velocity, slip)
+        sides = _side_axes(self.dim)
+        label = f"wall[{len(self.walls)}]"
+        if wall.side not in sides:
+            raise _err(f"{label}.side", wall.side, f"one of {', '.join(sides)} (dim = {self.dim})")
+        axis, _ = sides[wall.side]
+        if self.periodic[axis]:
+            raise _err(f"{label}.side", wall.side, f"a non-periodic side (axis {axis} is periodic)")
+        if any(w.side == wall.side for w in self.walls):
+            raise _err(f"{label}.side", wall.side, "given once (that side already has a wall)")
+        if wall.slip is not None and wall.slip not in WALL_SLIP:
+            raise _err(f"{label}.slip", wall.slip, f"one of {', '.join(WALL_SLIP)}")
+        if wall.velocity is not None:
+            v = _vector(f"{label}.velocity", wall.velocity, self.dim)
+            if v[axis] != 0.0:
+                raise _err(f"{label}.velocity", list(v), f"tangential to the wall (component {axis} must be 0)")
+            wall.velocity = v
+        self.walls.append(wall)
+        return wall
+
+    # ---- derived quantities ------------------------------------------------------------
+
+    def cells_per_axis(self) -> np.ndarray:
+        """Number of lattice cells across the fluid box along each axis.
+
+        Periodic and walled axes need a whole number of cells (the lattice must tile the
+        period and meet the wall); free axes are truncated.
+        """
+        sides = _side_axes(self.dim)
+        walled = {sides[w.side][0] for w in self.walls}
+        n = np.zeros(self.dim, dtype=np.int64)
+        for a in range(self.dim):
+            length = float(self.domain_max[a] - self.domain_min[a])
+            ratio = length / self.dx
+            nearest = round(ratio)
+            if abs(ratio - nearest) <= 1e-6 * max(1.0, ratio):
+                n[a] = nearest
+            elif self.periodic[a] or a in walled:
+                why = "periodic" if self.periodic[a] else "walled"
+                raise _err(
+                    "dx",
+                    self.dx,
+                    f"a divisor of the domain length along {why} axis {a} "
+                    f"({length:.6g} m = {ratio:.4f} dx); choose dx = {length / max(nearest, 1):.6g}",
+                )
+            else:
+                n[a] = math.floor(ratio)
+            if n[a] < 1:
+                raise _err("dx", self.dx, f"smaller than the domain length along axis {a} ({length:.6g} m)")
+            if self.periodic[a] and length < PERIODIC_MIN_SUPPORTS * self.support * (1 - 1e-12):
+                raise _err(
+                    f"domain length along periodic axis {a}",
+                    length,
+                    f">= {PERIODIC_MIN_SUPPORTS} kernel supports = {PERIODIC_MIN_SUPPORTS * self.support:.6g} m "
+                    f"({PERIODIC_MIN_SUPPORTS * self.support / self.dx:.2f} dx)",
+                )
+        return n
+
+    def _layers(self) -> tuple[np.ndarray, np.ndarray]:
+        """Wall layers below/above the fluid box per axis."""
+        lo = np.zeros(self.dim, dtype=np.int64)
+        hi = np.zeros(self.dim, dtype=np.int64)
+        sides = _side_axes(self.dim)
+        for w in self.walls:
+            axis, end = sides[w.side]
+            (hi if end else lo)[axis] = self.wall_layers
+        return lo, hi
+
+    def core_domain(self) -> tuple[np.ndarray, np.ndarray]:
+        """The box the engine's cell list covers: the fluid box plus wall layers on walled
+        sides and a margin of two support lengths on free (non-periodic, unwalled) sides."""
+        lo_layers, hi_layers = self._layers()
+        self.cells_per_axis()  # validates dx against periodic and walled axes
+        margin = 2.0 * self.support
+        out_min, out_max = self.domain_min.copy(), self.domain_max.copy()
+        for a in range(self.dim):
+            if self.periodic[a]:
+                continue
+            out_min[a] -= lo_layers[a] * self.dx if lo_layers[a] else margin
+            out_max[a] += hi_layers[a] * self.dx if hi_layers[a] else margin
+        return out_min, out_max
+
+    def _lattice(self) -> _Lattice:
+        if not self.fluids:
+            raise _err("fluids", [], "at least one fluid (use scene.add_fluid)")
+        if not self.regions:
+            raise _err("regions", [], "at least one region (use scene.add_region)")
+        n = self.cells_per_axis()
+        lo_l, hi_l = self._layers()
+        total = int(np.prod(n + lo_l + hi_l))
+        if total > MAX_PARTICLES:
+            raise _err(
+                "dx",
+                self.dx,
+                f"large enough for at most {MAX_PARTICLES:,} particles; this scene needs {total:,} "
+                "(check the units: SI, metres)",
+            )
+        axes = [np.arange(-lo_l[a], n[a] + hi_l[a]) for a in range(self.dim)]
+        idx = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, self.dim)
+        pos = self.domain_min + (idx + 0.5) * self.dx
+        in_fluid = np.all((idx >= 0) & (idx < n), axis=1)
+
+        # Fluid sites: regions in order, later ones overwrite.
+        fidx = idx[in_fluid]
+        fpos = pos[in_fluid]
+        phase = np.full(len(fpos), -1, dtype=np.int64)
+        vel = np.zeros_like(fpos)
+        temp = np.full(len(fpos), np.nan)
+        any_temp = False
+        tol = 1e-9 * self.dx
+        for k, region in enumerate(self.regions):
+            mask = region.shape.contains(fpos, tol)
+            if not np.any(mask):
+                raise _err(f"region[{k}].shape", region.shape, f"large enough to hold a lattice site (dx = {self.dx:.6g})")
+            phase[mask] = self.fluid_index(region.fluid)
+            vel[mask] = 0.0
+            if region.velocity is not None:
+                v = region.velocity(fpos[mask].copy()) if callable(region.velocity) else region.velocity
+                v = np.broadcast_to(np.asarray(v, dtype=float), (int(mask.sum()), self.dim))
+                if not np.all(np.isfinite(v)):
+                    raise _err(f"region[{k}].velocity", "f(positions)", "finite values")
+                vel[mask] = v
+            temp[mask] = np.nan
+            if region.temperature is not None:
+                any_temp = True
+                t = region.temperature(fpos[mask].copy()) if callable(region.temperature) else region.temperature
+                t = np.broadcast_to(np.asarray(t, dtype=float), (int(mask.sum()),))
+                if not np.all(np.isfinite(t) & (t > 0)):
+                    raise _err(f"region[{k}].temperature", "f(positions)", "finite values > 0 K")
+                temp[mask] = t
+        keep = phase >= 0
+        if not np.any(keep):
+            raise _err("regions", self.regions, "covering at least one lattice site with fluid")
+        if any_temp and np.any(np.isnan(temp[keep])):
+            raise _err("temperature", "partly given", "given for every region, or for none")
+
+        # Wall sites: outside the fluid box, inside the walled expansion.
+        wall_mask = ~in_fluid
+        widx = idx[wall_mask]
+        wpos = pos[wall_mask]
+        wside = np.full(len(wpos), -1, dtype=np.int64)
+        wvel = np.zeros_like(wpos)
+        sides = _side_axes(self.dim)
+        for k, w in enumerate(self.walls):
+            axis, end = sides[w.side]
+            on = widx[:, axis] >= n[axis] if end else widx[:, axis] < 0
+            wside[on] = k
+            wvel[on] = 0.0 if w.velocity is None else w.velocity
+        assert np.all(wside >= 0), "every site outside the fluid box belongs to a wall"
+
+        # A wall particle uses the EOS of the fluid at the nearest fluid site.
+        grid = np.full(tuple(n), -1, dtype=np.int64)
+        grid[tuple(fidx[keep].T)] = phase[keep]
+        near = np.clip(widx, 0, n - 1)
+        wphase = grid[tuple(near.T)] if len(widx) else np.zeros(0, dtype=np.int64)
+        if np.any(wphase < 0):
+            common = int(np.bincount(phase[keep]).argmax())
+            wphase = np.where(wphase < 0, common, wphase)
+
+        position = np.concatenate([fpos[keep], wpos])
+        velocity = np.concatenate([vel[keep], wvel])
+        phases = np.concatenate([phase[keep], wphase]).astype(np.uint32)
+        kind = np.concatenate([np.zeros(int(keep.sum()), np.uint8), np.ones(len(wpos), np.uint8)])
+        wall_side = np.concatenate([np.full(int(keep.sum()), -1, np.int64), wside])
+        temperature = None
+        if any_temp:
+            # walls: temperature of the nearest fluid site (fixed-temperature walls come later)
+            tgrid = np.full(tuple(n), np.nan)
+            tgrid[tuple(fidx[keep].T)] = temp[keep]
+            wt = tgrid[tuple(near.T)] if len(widx) else np.zeros(0)
+            wt = np.where(np.isnan(wt), float(np.nanmean(temp[keep])), wt)
+            temperature = np.concatenate([temp[keep], wt])
+        return _Lattice(position, velocity, phases, kind, temperature, wall_side, n, fidx[keep])
+
+    def _velocity_scale(self, lat: _Lattice) -> float:
+        """Largest of: the user's scale, initial region and wall speeds, sqrt(|g| H)."""
+        scale = self.velocity_scale or 0.0
+        if len(lat.velocity):
+            scale = max(scale, float(np.max(np.linalg.norm(lat.velocity, axis=1))))
+        g = np.where(self.periodic, 0.0, self.gravity)  # a body force along a periodic axis drives a flow
+        gmag = float(np.linalg.norm(g))
+        if gmag > 0.0:
+            fluid = lat.position[lat.kind == 0]
+            height = fluid @ (-g / gmag)
+            depth = float(height.max() - height.min()) + self.dx
+            scale = max(scale, math.sqrt(gmag * depth))
+        return scale
+
+    def resolved_fluids(self, lat: _Lattice | None = None) -> list[Fluid]:
+        """The fluids with every default (sound speed) filled in."""
+        lat = lat if lat is not None else self._lattice()
+        out = []
+        scale = None
+        for f in self.fluids:
+            c = f.sound_speed
+            if c is None:
+                if scale is None:
+                    scale = self._velocity_scale(lat)
+                if scale <= 0.0:
+                    raise _err(
+                        f"fluid '{f.name}': sound_speed",
+                        None,
+                        "given, or derivable: pass Scene(velocity_scale=U) with U a typical flow speed "
+                        "[m/s], give a region velocity, or add gravity (sound speed = 10 x velocity scale)",
+                    )
+                c = SOUND_SPEED_FACTOR * scale
+            out.append(Fluid(f.name, f.density, f.viscosity, c, f.gamma, f.background_pressure))
+        return out
+
+    def _hydrostatic_density(self, lat: _Lattice, fluids: list[Fluid]) -> np.ndarray:
+        """Density from the inverse Tait EOS for the hydrostatic pressure of the columns above."""
+        gmag = float(np.linalg.norm(self.gravity))
+        if gmag == 0.0:
+            raise _err("hydrostatic", True, "used with non-zero gravity")
+        axes = np.flatnonzero(self.gravity)
+        if len(axes) != 1:
+            raise _err("gravity", list(self.gravity), "along one axis when hydrostatic = True")
+        a = int(axes[0])
+        if self.periodic[a]:
+            raise _err("hydrostatic", True, f"used with gravity along a non-periodic axis (axis {a} is periodic)")
+        rho0 = np.array([f.density for f in fluids])
+        n = lat.n_cells
+        is_fluid = lat.kind == 0
+        grid = np.zeros(tuple(n))
+        grid[tuple(lat.fluid_index.T)] = rho0[lat.phase[is_fluid]]
+        down_is_low = self.gravity[a] < 0  # pressure grows towards low indices
+        g = np.flip(grid, axis=a) if down_is_low else grid
+        p = gmag * self.dx * (np.cumsum(g, axis=a) - 0.5 * g)
+        p = np.flip(p, axis=a) if down_is_low else p
+        pressure = np.empty(len(lat.position))
+        pressure[is_fluid] = p[tuple(lat.fluid_index.T)]
+        # walls: continue the column below/above the nearest fluid site with the wall's fluid
+        walls = ~is_fluid
+        if np.any(walls):
+            widx = np.rint((lat.position[walls] - self.domain_min) / self.dx - 0.5).astype(np.int64)
+            near = np.clip(widx, 0, n - 1)
+            x_near = self.domain_min + (near + 0.5) * self.dx
+            p_near = p[tuple(near.T)]
+            pressure[walls] = p_near + rho0[lat.phase[walls]] * ((lat.position[walls] - x_near) @ self.gravity)
+        rho = np.empty(len(lat.position))
+        for k, f in enumerate(fluids):
+            sel = lat.phase == k
+            b = f.density * f.sound_speed**2 / f.gamma
+            ratio = np.maximum(1.0 + pressure[sel] / b, 0.1)
+            rho[sel] = f.density * ratio ** (1.0 / f.gamma)
+        return rho
+
+    def _wall_slip(self) -> str:
+        slips = {w.slip or self.wall_slip for w in self.walls}
+        if len(slips) > 1:
+            raise _err(
+                "wall.slip",
+                sorted(slips),
+                "the same for every wall (per-wall slip is not supported by this engine version)",
+            )
+        return slips.pop() if slips else self.wall_slip
+
+    # ---- output ----------------------------------------------------------------------
+
+    def config(self, fluids: list[Fluid] | None = None) -> dict[str, Any]:
+        """The engine configuration dictionary (``marangoni._core.Simulation(config, ...)``)."""
+        fluids = fluids if fluids is not None else self.resolved_fluids()
+        dmin, dmax = self.core_domain()
+        return {
+            "dim": self.dim,
+            "domain": {"min": dmin.tolist(), "max": dmax.tolist(), "periodic": list(self.periodic)},
+            "kernel": self.kernel,
+            "smoothing": self.smoothing,
+            "gravity": self.gravity.tolist(),
+            "fluids": [
+                {
+                    "name": f.name,
+                    "density": f.density,
+                    "sound_speed": f.sound_speed,
+                    "gamma": f.gamma,
+                    "viscosity": f.viscosity,
+                    "background_pressure": f.background_pressure,
+                }
+                for f in fluids
+            ],
+            "artificial_viscosity": {"alpha": self.artificial_viscosity[0], "beta": self.artificial_viscosity[1]},
+            "density_diffusion": self.density_diffusion,
+            "wall_slip": self._wall_slip(),
+            "cfl": dict(self.cfl),
+            "dt": self.dt,
+            "dt_override": self.dt_override,
+            "threads": self.threads,
+        }
+
+    def particles(self) -> dict[str, np.ndarray]:
+        """The engine's particle arrays (fluid particles first, then walls)."""
+        return self.arrays()[1]
+
+    def arrays(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+        """``(config, particles)`` for ``marangoni._core.Simulation``; one lattice pass."""
+        lat = self._lattice()
+        fluids = self.resolved_fluids(lat)
+        config = self.config(fluids)
+        rho0 = np.array([f.density for f in fluids])
+        density = self._hydrostatic_density(lat, fluids) if self.hydrostatic else rho0[lat.phase]
+        n = len(lat.position)
+        particles = {
+            "position": np.ascontiguousarray(lat.position, dtype=np.float64),
+            "velocity": np.ascontiguousarray(lat.velocity, dtype=np.float64),
+            "mass": rho0[lat.phase] * self.dx**self.dim,
+            "density": np.ascontiguousarray(density, dtype=np.float64),
+            "h": np.full(n, self.h),
+            "phase": lat.phase.astype(np.uint32),
+            "kind": lat.kind.astype(np.uint8),
+        }
+        if lat.temperature is not None:
+            particles["temperature"] = lat.temperature.astype(np.float64)
+        return config, particles
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-able description of the scene (stored in the output's /meta)."""
+
+        def vec(v: Any) -> Any:
+            if v is None:
+                return None
+            if callable(v):
+                return f"<function {getattr(v, '__name__', 'f')}>"
+            return np.asarray(v, float).tolist() if not np.isscalar(v) else float(v)
+
+        def shape(s: Shape) -> dict[str, Any]:
+            if isinstance(s, Box):
+                return {"box": {"min": vec(s.min), "max": vec(s.max)}}
+            return {"disk": {"center": vec(s.center), "radius": float(s.radius)}}
+
+        return {
+            "dim": self.dim,
+            "dx": self.dx,
+            "domain_min": self.domain_min.tolist(),
+            "domain_max": self.domain_max.tolist(),
+            "periodic": list(self.periodic),
+            "h_factor": self.h_factor,
+            "kernel": self.kernel,
+            "smoothing": self.smoothing,
+            "gravity": self.gravity.tolist(),
+            "wall_layers": self.wall_layers,
+            "wall_slip": self.wall_slip,
+            "artificial_viscosity": list(self.artificial_viscosity),
+            "density_diffusion": self.density_diffusion,
+            "dt": self.dt,
+            "dt_override": self.dt_override,
+            "threads": self.threads,
+            "velocity_scale": self.velocity_scale,
+            "cfl": dict(self.cfl),
+            "hydrostatic": self.hydrostatic,
+            "fluids": [vars(f).copy() for f in self.fluids],
+            "regions": [
+                {"fluid": r.fluid, "shape": shape(r.shape), "velocity": vec(r.velocity), "temperature": vec(r.temperature)}
+                for r in self.regions
+            ],
+            "walls": [{"side": w.side, "velocity": vec(w.velocity), "slip": w.slip} for w in self.walls],
+        }
+
+    def __repr__(self) -> str:
+        n = self.cells_per_axis()
+        return (
+            f"Scene(dim={self.dim}, dx={self.dx:.4g}, domain={self.domain_min.tolist()}..{self.domain_max.tolist()}, "
+            f"cells={n.tolist()}, fluids={[f.name for f in self.fluids]}, regions={len(self.regions)}, "
+            f"walls={[w.side for w in self.walls]})"
+        )
+
+    def build(self) -> "Simulation":
+        """Create the :class:`marangoni.Simulation` (needs the compiled engine)."""
+        from .simulation import Simulation
+
+        return Simulation.from_scene(self)

@@ -1,0 +1,414 @@
+"""The :class:`Simulation`: the compiled engine plus output, progress and bookkeeping.
+
+All physics runs in ``marangoni._core``; this wrapper only drives it in chunks (so it can
+print progress and write snapshots on time), writes HDF5 output, and keeps the scene and
+case text so every output file says how it was made.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time as _time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Mapping, TextIO
+
+import numpy as np
+
+from .errors import InstabilityError
+from .io import RunWriter
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .scene import Scene
+
+__all__ = ["Simulation", "core_module"]
+
+#: Wall-clock length of one engine call between progress updates [s].
+CHUNK_WALL_S = 0.5
+#: Seconds between progress lines when stderr is not a terminal.
+LOG_EVERY_S = 5.0
+SNAPSHOT_FIELDS = ("position", "velocity", "density", "pressure", "mass", "h", "phase", "kind")
+
+
+def core_module() -> Any:
+    """The compiled engine module, with a helpful error when it is not built."""
+    try:
+        from . import _core  # type: ignore[attr-defined]
+    except ImportError as exc:
+        raise ImportError(
+            "the compiled engine marangoni._core is not available; build it with "
+            "`pip install -e .` (or `maturin develop`) in the repository"
+        ) from exc
+    return _core
+
+
+def _fmt_duration(s: float) -> str:
+    if not math.isfinite(s):
+        return "--:--"
+    s = int(round(s))
+    h, rem = divmod(s, 3600)
+    m, sec = divmod(rem, 60)
+    return f"{h}:{m:02d}:{sec:02d}" if h else f"{m:02d}:{sec:02d}"
+
+
+class _Progress:
+    """One status line on stderr: rewritten in place on a terminal, logged every few
+    seconds otherwise."""
+
+    def __init__(self, sim: "Simulation", t_end: float, enabled: bool, stream: TextIO | None = None) -> None:
+        self.sim = sim
+        self.t_end = t_end
+        self.enabled = enabled
+        self.stream = stream or sys.stderr
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.t0 = sim.time
+        self.steps0 = sim.step_count
+        self.wall0 = _time.perf_counter()
+        self.last_log = -math.inf
+        self.width = 0
+
+    def line(self) -> str:
+        sim = self.sim
+        wall = max(_time.perf_counter() - self.wall0, 1e-9)
+        steps = sim.step_count - self.steps0
+        rate = steps * sim.n_particles / wall
+        sim_rate = (sim.time - self.t0) / wall
+        eta = (self.t_end - sim.time) / sim_rate if sim_rate > 0 else math.inf
+        d = sim.diagnostics()
+        frac = 100.0 * sim.time / self.t_end if self.t_end > 0 else 100.0
+        return (
+            f"t = {sim.time:.4e} / {self.t_end:.4e} s ({frac:5.1f} %)  step {sim.step_count}  "
+            f"dt = {d.get('dt', float('nan')):.3e} s ({d.get('binding_limit', '?')})  "
+            f"{rate:.3g} particle-steps/s  ETA {_fmt_duration(eta)}"
+        )
+
+    def update(self, final: bool = False) -> None:
+        if not self.enabled:
+            return
+        now = _time.perf_counter()
+        if self.tty:
+            text = self.line()
+            pad = " " * max(self.width - len(text), 0)
+            self.width = len(text)
+            self.stream.write("\r" + text + pad + ("\n" if final else ""))
+            self.stream.flush()
+        elif final or now - self.last_log >= LOG_EVERY_S:
+            self.last_log = now
+            self.stream.write(self.line() + "\n")
+            self.stream.flush()
+
+
+class Simulation:
+    """A running SPH simulation.
+
+    Usually made by :meth:`marangoni.Scene.build` or :func:`marangoni.load_case`; the
+    constructor takes the engine's ``config`` and ``particles`` dictionaries directly.
+    Field accessors return copies, always in the original particle order.
+    """
+
+    def __init__(
+        self,
+        config: Mapping[str, Any],
+        particles: Mapping[str, np.ndarray],
+        *,
+        case_text: str = "",
+        scene: "Scene | None" = None,
+        run_options: Mapping[str, Any] | None = None,
+    ) -> None:
+        core = core_module()
+        self.config: dict[str, Any] = dict(config)
+        self.scene = scene
+        self.case_text = case_text
+        #: Run options from a case file (t_end, output_every), for reference.
+        self.run_options: dict[str, Any] = dict(run_options or {})
+        core_particles = dict(particles)
+        if "temperature" in core_particles and not hasattr(core.Simulation, "temperature"):
+            raise ValueError(
+                "temperature: this engine build has no temperature field; "
+                "remove the region temperatures (thermal physics is not available yet)"
+            )
+        self._core = core.Simulation(self.config, core_particles)
+        #: Diagnostics rows recorded at every output time of :meth:`run`.
+        self.history: list[dict[str, Any]] = []
+        self._outputs: set[Path] = set()
+
+    @classmethod
+    def from_scene(cls, scene: "Scene") -> "Simulation":
+        """Build from a :class:`marangoni.Scene`."""
+        config, particles = scene.arrays()
+        text = scene.case_text if scene.case_text is not None else _scene_text(scene)
+        return cls(config, particles, case_text=text, scene=scene)
+
+    # ---- fields ----------------------------------------------------------------------
+    @property
+    def core(self) -> Any:
+        """The underlying ``marangoni._core.Simulation``."""
+        return self._core
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(N, D) positions [m]."""
+        return self._core.position
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """(N, D) velocities [m/s]."""
+        return self._core.velocity
+
+    @property
+    def accelerations(self) -> np.ndarray:
+        """(N, D) accelerations of the last step [m/s^2]."""
+        return self._core.acceleration
+
+    @property
+    def density(self) -> np.ndarray:
+        """(N,) density [kg/m^D]."""
+        return self._core.density
+
+    @property
+    def pressure(self) -> np.ndarray:
+        """(N,) pressure [Pa]."""
+        return self._core.pressure
+
+    @property
+    def mass(self) -> np.ndarray:
+        """(N,) mass [kg]."""
+        return self._core.mass
+
+    @property
+    def h(self) -> np.ndarray:
+        """(N,) smoothing length [m]."""
+        return self._core.h
+
+    @property
+    def phase(self) -> np.ndarray:
+        """(N,) fluid index (into ``config["fluids"]``)."""
+        return self._core.phase
+
+    @property
+    def kind(self) -> np.ndarray:
+        """(N,) 0 = fluid, 1 = wall."""
+        return self._core.kind
+
+    @property
+    def temperature(self) -> np.ndarray:
+        """(N,) temperature [K] (only with an engine that has a temperature field)."""
+        if not hasattr(self._core, "temperature"):
+            raise AttributeError("temperature: this engine build has no temperature field")
+        return self._core.temperature
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return float(self._core.time)
+
+    @property
+    def step_count(self) -> int:
+        return int(self._core.step_count)
+
+    @property
+    def n_particles(self) -> int:
+        return int(self._core.n_particles)
+
+    @property
+    def dim(self) -> int:
+        return int(self._core.dim)
+
+    @property
+    def threads(self) -> int:
+        return int(self._core.threads)
+
+    @property
+    def fluid_names(self) -> list[str]:
+        return [f["name"] for f in self.config.get("fluids", [])]
+
+    def set_field(self, name: str, values: np.ndarray) -> None:
+        """Replace a whole field (``position``, ``velocity``, ``density``, ``mass``, ``h``)."""
+        self._core.set_field(name, np.ascontiguousarray(values))
+
+    def dt_limits(self) -> dict[str, Any]:
+        """Each time-step limit [s], the chosen dt and which limit binds."""
+        return dict(self._core.dt_limits())
+
+    def diagnostics(self) -> dict[str, Any]:
+        """time, dt, kinetic_energy, max_speed, density_variation, binding_limit."""
+        return dict(self._core.diagnostics())
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """Every stored field, as written to the output."""
+        fields = {name: getattr(self._core, name) for name in SNAPSHOT_FIELDS}
+        if hasattr(self._core, "temperature"):
+            fields["temperature"] = self._core.temperature
+        return fields
+
+    def __repr__(self) -> str:
+        return (
+            f"Simulation(dim={self.dim}, n_particles={self.n_particles}, t={self.time:.6g} s, "
+            f"step={self.step_count}, fluids={self.fluid_names})"
+        )
+
+    # ---- stepping --------------------------------------------------------------------
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` time steps."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n = {n!r}: must be an integer >= 1")
+        self._core.step(int(n))
+
+    def run(
+        self,
+        t_end: float,
+        every: float | None = None,
+        output: str | os.PathLike | None = None,
+        progress: bool = True,
+        max_wall_s: float | None = None,
+    ) -> int:
+        """Advance to simulated time ``t_end`` [s]; returns the number of steps taken.
+
+        every: write a snapshot every ``every`` seconds of simulated time (and at the
+            start and at ``t_end``); without ``output`` only diagnostics are recorded in
+            :attr:`history`.
+        output: path of the ``.h5`` run file (an ``.xdmf`` sidecar is written next to it).
+            Calling ``run`` again with the same path appends to it.
+        progress: print a progress line on stderr.
+        max_wall_s: stop (after writing a snapshot) when this much wall time has passed.
+
+        On :class:`marangoni.InstabilityError` a last snapshot tagged ``failed`` and the
+        error text are written before the error is re-raised.
+        """
+        t_end = float(t_end)
+        if not math.isfinite(t_end) or t_end < self.time:
+            raise ValueError(f"t_end = {t_end!r}: must be a finite time >= the current time {self.time!r} s")
+        if every is not None and not (math.isfinite(every) and every > 0):
+            raise ValueError(f"every = {every!r}: must be a time > 0 s (or None)")
+        if max_wall_s is not None and not max_wall_s > 0:
+            raise ValueError(f"max_wall_s = {max_wall_s!r}: must be > 0 s (or None)")
+
+        writer = self._open(output, t_end, every) if output is not None else None
+        bar = _Progress(self, t_end, progress)
+        wall0 = _time.perf_counter()
+        steps0 = self.step_count
+        t_start = self.time
+        span = t_end - t_start
+        tol = 1e-9 * max(span, abs(t_end), 1e-300)
+        k_out = 0
+
+        def next_output() -> float:
+            if every is None:
+                return t_end
+            return min(t_start + (k_out + 1) * every, t_end)
+
+        recorded: list[int] = []
+
+        def record() -> None:
+            if recorded and recorded[-1] == self.step_count:
+                return
+            recorded.append(self.step_count)
+            self._record(writer)
+
+        try:
+            if writer is not None and not writer.has_step(self.step_count):
+                record()
+            elif writer is None and every is not None:
+                record()
+            else:
+                recorded.append(self.step_count)
+            target = next_output()
+            stalled = 0
+            while self.time < t_end - tol:
+                chunk = CHUNK_WALL_S
+                if max_wall_s is not None:
+                    remaining = max_wall_s - (_time.perf_counter() - wall0)
+                    if remaining <= 0:
+                        break
+                    chunk = min(chunk, remaining)
+                taken = int(self._core.run_until(target, chunk))
+                stalled = stalled + 1 if taken == 0 else 0
+                if stalled > 100:
+                    raise RuntimeError(f"the engine made no progress towards t = {target!r} s (at t = {self.time!r} s)")
+                if self.time >= target - tol:
+                    if target < t_end - tol:
+                        record()
+                    k_out += 1
+                    target = next_output()
+                bar.update()
+            if writer is not None or every is not None:
+                record()
+            bar.update(final=True)
+            if self.time < t_end - tol:
+                sys.stderr.write(
+                    f"marangoni: stopped at t = {self.time:.6g} s of {t_end:.6g} s after max_wall_s = {max_wall_s} s\n"
+                )
+        except InstabilityError as exc:
+            bar.update(final=True)
+            if writer is not None:
+                self._record_failure(writer, exc)
+                writer.close()
+                exc.add_note(f"last state written to {writer.path} (step {self.step_count}, tagged failed)")
+            raise
+        except KeyboardInterrupt:
+            if writer is not None:
+                record()
+                writer.close()
+            raise
+        finally:
+            if writer is not None:
+                writer.close()
+        return self.step_count - steps0
+
+    # ---- output ----------------------------------------------------------------------
+    def _open(self, output: str | os.PathLike, t_end: float, every: float | None) -> RunWriter:
+        path = Path(output)
+        if path.suffix != ".h5":
+            path = path.with_suffix(".h5")
+        key = path.resolve()
+        mode = "a" if key in self._outputs else "w"
+        run_options = dict(self.run_options)
+        run_options.update({"t_end": t_end, "output_every": every})
+        writer = RunWriter(
+            path,
+            dim=self.dim,
+            n_particles=self.n_particles,
+            case_text=self.case_text,
+            options=self.config,
+            run_options=run_options,
+            scene=self.scene.to_dict() if self.scene is not None else None,
+            mode=mode,
+        )
+        self._outputs.add(key)
+        return writer
+
+    def _diagnostics_row(self) -> dict[str, Any]:
+        row = {"step": self.step_count}
+        row.update(self.diagnostics())
+        row["time"] = self.time
+        return row
+
+    def _record(self, writer: RunWriter | None) -> None:
+        row = self._diagnostics_row()
+        self.history.append(row)
+        if writer is not None:
+            writer.write_frame(self.step_count, self.time, self.snapshot())
+            writer.append_diagnostics(row)
+
+    def _record_failure(self, writer: RunWriter, exc: BaseException) -> None:
+        writer.mark_failed(f"{type(exc).__name__}: {exc}")
+        try:
+            fields = self.snapshot()
+        except Exception:  # the state may be unreadable after a failure; the error is recorded
+            return
+        writer.write_frame(self.step_count, self.time, fields, failed=True)
+        try:
+            writer.append_diagnostics(self._diagnostics_row())
+        except Exception:
+            pass
+
+
+def _scene_text(scene: "Scene") -> str:
+    """Case text for a scene built in Python: the equivalent TOML case file."""
+    from .casefile import scene_to_toml
+
+    try:
+        return scene_to_toml(scene)
+    except ValueError:  # e.g. velocity given as a Python function
+        return repr(scene)

@@ -1,0 +1,464 @@
+//! Thin pyo3 binding of the marangoni engine: conversion, validation, GIL release. No physics.
+use marangoni::config::{ArtificialViscosity, Cfl, Config, FluidProps, KernelKind, SmoothingMode, WallSlip};
+use marangoni::neighbors::Domain;
+use marangoni::particles::{Kind, Particles};
+use marangoni::{Dim, DimOps, Real, Simulation as Engine, SphError, VecD};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+create_exception!(_core, InstabilityError, PyRuntimeError, "The run became unstable or a particle left the domain.");
+create_exception!(_core, StabilityLimitError, PyValueError, "A fixed time step exceeds a stability limit.");
+
+fn to_py(e: SphError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        SphError::InvalidConfig { .. } => PyValueError::new_err(msg),
+        SphError::StabilityLimit { .. } => StabilityLimitError::new_err(msg),
+        _ => InstabilityError::new_err(msg),
+    }
+}
+
+fn bad(field: &str, value: impl std::fmt::Display, allowed: &str) -> PyErr {
+    PyValueError::new_err(format!("invalid configuration: {field} = {value}: {allowed}"))
+}
+
+/// Read `key` of a dict, with a default when absent or None.
+fn opt<'py, T: for<'a> FromPyObject<'a, 'py>>(d: &Bound<'py, PyDict>, key: &str, ctx: &str) -> PyResult<Option<T>> {
+    match d.get_item(key)? {
+        None => Ok(None),
+        Some(v) if v.is_none() => Ok(None),
+        Some(v) => v.extract::<T>().map(Some).map_err(|_| PyTypeError::new_err(format!("{ctx}{key}: cannot read value {} as the expected type", v.repr().map(|r| r.to_string()).unwrap_or_default()))),
+    }
+}
+
+fn req<'py, T: for<'a> FromPyObject<'a, 'py>>(d: &Bound<'py, PyDict>, key: &str, ctx: &str) -> PyResult<T> {
+    opt(d, key, ctx)?.ok_or_else(|| PyValueError::new_err(format!("missing required key {ctx}{key}")))
+}
+
+fn check_keys(d: &Bound<'_, PyDict>, allowed: &[&str], ctx: &str) -> PyResult<()> {
+    for k in d.keys() {
+        let k: String = k.extract()?;
+        if !allowed.contains(&k.as_str()) {
+            return Err(PyValueError::new_err(format!("unknown key {ctx}{k}; allowed: {}", allowed.join(", "))));
+        }
+    }
+    Ok(())
+}
+
+fn vec_d<const D: usize>(v: &[f64], field: &str) -> PyResult<VecD<D>> {
+    if v.len() != D {
+        return Err(bad(field, format!("{v:?}"), &format!("a list of {D} numbers")));
+    }
+    Ok(VecD::<D>::from_iterator(v.iter().copied()))
+}
+
+fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
+    check_keys(
+        c,
+        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion"],
+        "config.",
+    )?;
+    let dom: Bound<PyDict> = req(c, "domain", "config.")?;
+    check_keys(&dom, &["min", "max", "periodic"], "config.domain.")?;
+    let min: Vec<f64> = req(&dom, "min", "config.domain.")?;
+    let max: Vec<f64> = req(&dom, "max", "config.domain.")?;
+    let per: Vec<bool> = opt(&dom, "periodic", "config.domain.")?.unwrap_or(vec![false; D]);
+    if per.len() != D {
+        return Err(bad("domain.periodic", format!("{per:?}"), &format!("a list of {D} booleans")));
+    }
+    let mut periodic = [false; D];
+    periodic.copy_from_slice(&per);
+    let domain = Domain::new(vec_d::<D>(&min, "domain.min")?, vec_d::<D>(&max, "domain.max")?, periodic).map_err(to_py)?;
+
+    let fl: Bound<PyList> = req(c, "fluids", "config.")?;
+    let mut fluids = Vec::new();
+    for (k, f) in fl.iter().enumerate() {
+        let f = f.cast_into::<PyDict>().map_err(|_| PyTypeError::new_err(format!("config.fluids[{k}] must be a dict")))?;
+        let ctx = format!("config.fluids[{k}].");
+        check_keys(&f, &["name", "density", "sound_speed", "gamma", "viscosity", "background_pressure"], &ctx)?;
+        fluids.push(FluidProps {
+            name: opt(&f, "name", &ctx)?.unwrap_or_else(|| format!("fluid{k}")),
+            rho0: req(&f, "density", &ctx)?,
+            c0: req(&f, "sound_speed", &ctx)?,
+            gamma: opt(&f, "gamma", &ctx)?.unwrap_or(7.0),
+            mu: opt(&f, "viscosity", &ctx)?.unwrap_or(0.0),
+            p_background: opt(&f, "background_pressure", &ctx)?.unwrap_or(0.0),
+        });
+    }
+    let mut cfg = Config::new(domain, fluids);
+    if let Some(k) = opt::<String>(c, "kernel", "config.")? {
+        cfg.kernel = match k.as_str() {
+            "cubic_spline" | "cubic" => KernelKind::CubicSpline,
+            "wendland_c2" => KernelKind::WendlandC2,
+            other => return Err(bad("kernel", other, "one of \"cubic_spline\", \"wendland_c2\"")),
+        };
+    }
+    if let Some(s) = opt::<String>(c, "smoothing", "config.")? {
+        cfg.smoothing = match s.as_str() {
+            "fixed" => SmoothingMode::Fixed,
+            "grad_h" => SmoothingMode::GradH,
+            other => return Err(bad("smoothing", other, "one of \"fixed\", \"grad_h\"")),
+        };
+    }
+    if let Some(s) = opt::<String>(c, "wall_slip", "config.")? {
+        cfg.wall_slip = match s.as_str() {
+            "no_slip" => WallSlip::NoSlip,
+            "free_slip" => WallSlip::FreeSlip,
+            other => return Err(bad("wall_slip", other, "one of \"no_slip\", \"free_slip\"")),
+        };
+    }
+    if let Some(g) = opt::<Vec<f64>>(c, "gravity", "config.")? {
+        cfg.gravity = vec_d::<D>(&g, "gravity")?;
+    }
+    if let Some(av) = opt::<Bound<PyDict>>(c, "artificial_viscosity", "config.")? {
+        check_keys(&av, &["alpha", "beta"], "config.artificial_viscosity.")?;
+        cfg.artificial_viscosity = ArtificialViscosity {
+            alpha: opt(&av, "alpha", "config.artificial_viscosity.")?.unwrap_or(0.0),
+            beta: opt(&av, "beta", "config.artificial_viscosity.")?.unwrap_or(0.0),
+        };
+    }
+    if let Some(cf) = opt::<Bound<PyDict>>(c, "cfl", "config.")? {
+        check_keys(&cf, &["acoustic", "viscous", "force"], "config.cfl.")?;
+        let d = Cfl::default();
+        cfg.cfl = Cfl {
+            acoustic: opt(&cf, "acoustic", "config.cfl.")?.unwrap_or(d.acoustic),
+            viscous: opt(&cf, "viscous", "config.cfl.")?.unwrap_or(d.viscous),
+            force: opt(&cf, "force", "config.cfl.")?.unwrap_or(d.force),
+        };
+    }
+    cfg.dt_fixed = opt(c, "dt", "config.")?;
+    cfg.dt_override = opt(c, "dt_override", "config.")?.unwrap_or(false);
+    cfg.threads = opt(c, "threads", "config.")?.unwrap_or(0);
+    if let Some(r) = opt(c, "resort_every", "config.")? {
+        cfg.resort_every = r;
+    }
+    if let Some(d) = opt(c, "density_diffusion", "config.")? {
+        cfg.density_diffusion = d;
+    }
+    if let Some(m) = opt(c, "max_mach", "config.")? {
+        cfg.max_mach = m;
+    }
+    cfg.validate().map_err(to_py)?;
+    Ok(cfg)
+}
+
+fn array_f64(d: &Bound<'_, PyDict>, key: &str, n: Option<usize>, cols: usize) -> PyResult<Option<(usize, Vec<f64>)>> {
+    let Some(obj) = d.get_item(key)? else { return Ok(None) };
+    let arr: PyReadonlyArrayDyn<f64> = obj.extract().map_err(|_| PyTypeError::new_err(format!("particles.{key}: expected a float64 numpy array")))?;
+    let shape = arr.shape().to_vec();
+    let ok_shape = if cols == 1 { shape.len() == 1 } else { shape.len() == 2 && shape[1] == cols };
+    let rows = shape.first().copied().unwrap_or(0);
+    if !ok_shape || n.is_some_and(|n| n != rows) {
+        let want = if cols == 1 { "(N,)".to_string() } else { format!("(N, {cols})") };
+        return Err(bad(&format!("particles.{key}"), format!("array of shape {shape:?}"), &format!("shape {want} with N = {}", n.map_or("number of positions".to_string(), |n| n.to_string()))));
+    }
+    Ok(Some((rows, arr.as_array().iter().copied().collect())))
+}
+
+fn parse_particles<const D: usize>(d: &Bound<'_, PyDict>) -> PyResult<Particles<D>> {
+    check_keys(d, &["position", "velocity", "mass", "density", "h", "phase", "kind"], "particles.")?;
+    let (n, x) = array_f64(d, "position", None, D)?.ok_or_else(|| PyValueError::new_err("missing required key particles.position"))?;
+    let mut p = Particles::<D>::with_len(n);
+    for i in 0..n {
+        p.x[i] = VecD::<D>::from_iterator(x[i * D..(i + 1) * D].iter().copied());
+    }
+    if let Some((_, v)) = array_f64(d, "velocity", Some(n), D)? {
+        for i in 0..n {
+            p.v[i] = VecD::<D>::from_iterator(v[i * D..(i + 1) * D].iter().copied());
+        }
+    }
+    for (key, field) in [("mass", &mut p.mass), ("density", &mut p.rho), ("h", &mut p.h)] {
+        let (_, vals) = array_f64(d, key, Some(n), 1)?.ok_or_else(|| PyValueError::new_err(format!("missing required key particles.{key}")))?;
+        *field = vals;
+    }
+    if let Some(obj) = d.get_item("phase")? {
+        let ph: Vec<i64> = obj.extract().map_err(|_| PyTypeError::new_err("particles.phase: expected an integer array"))?;
+        if ph.len() != n {
+            return Err(bad("particles.phase", format!("length {}", ph.len()), &format!("length {n}")));
+        }
+        for (i, &k) in ph.iter().enumerate() {
+            p.phase[i] = u32::try_from(k).map_err(|_| bad(&format!("particles.phase[{i}]"), k, "a non-negative fluid index"))?;
+        }
+    }
+    if let Some(obj) = d.get_item("kind")? {
+        let kd: Vec<i64> = obj.extract().map_err(|_| PyTypeError::new_err("particles.kind: expected an integer array"))?;
+        if kd.len() != n {
+            return Err(bad("particles.kind", format!("length {}", kd.len()), &format!("length {n}")));
+        }
+        for (i, &k) in kd.iter().enumerate() {
+            p.kind[i] = u8::try_from(k).ok().and_then(Kind::from_code).ok_or_else(|| bad(&format!("particles.kind[{i}]"), k, "0 (fluid) or 1 (wall)"))?;
+        }
+    }
+    Ok(p)
+}
+
+enum AnySim {
+    D2(Engine<2>),
+    D3(Engine<3>),
+}
+
+macro_rules! dispatch {
+    ($self:expr, $s:ident => $body:expr) => {
+        match &$self.inner {
+            AnySim::D2($s) => $body,
+            AnySim::D3($s) => $body,
+        }
+    };
+    (mut $self:expr, $s:ident => $body:expr) => {
+        match &mut $self.inner {
+            AnySim::D2($s) => $body,
+            AnySim::D3($s) => $body,
+        }
+    };
+}
+
+fn vec_field<'py, const D: usize>(py: Python<'py>, sim: &Engine<D>, f: &[VecD<D>]) -> PyResult<Bound<'py, PyAny>>
+where
+    Dim<D>: DimOps,
+{
+    let ordered = sim.in_id_order(f);
+    let flat: Vec<f64> = ordered.iter().flat_map(|v| v.iter().copied()).collect();
+    Ok(PyArray1::from_vec(py, flat).reshape([ordered.len(), D])?.into_any())
+}
+
+fn scalar_field<'py, const D: usize, T: Copy + numpy::Element>(py: Python<'py>, sim: &Engine<D>, f: &[T]) -> Bound<'py, PyAny>
+where
+    Dim<D>: DimOps,
+{
+    PyArray1::from_vec(py, sim.in_id_order(f)).into_any()
+}
+
+fn field<'py, const D: usize>(py: Python<'py>, sim: &Engine<D>, name: &str) -> PyResult<Bound<'py, PyAny>>
+where
+    Dim<D>: DimOps,
+{
+    let p = sim.particles();
+    Ok(match name {
+        "position" => vec_field(py, sim, &p.x)?,
+        "velocity" => vec_field(py, sim, &p.v)?,
+        "acceleration" => vec_field(py, sim, &p.a)?,
+        "density" => scalar_field(py, sim, &p.rho),
+        "pressure" => scalar_field(py, sim, &p.p),
+        "mass" => scalar_field(py, sim, &p.mass),
+        "h" => scalar_field(py, sim, &p.h),
+        "phase" => scalar_field(py, sim, &p.phase),
+        "kind" => {
+            let k: Vec<u8> = p.kind.iter().map(|k| *k as u8).collect();
+            scalar_field(py, sim, &k)
+        }
+        other => return Err(PyValueError::new_err(format!("unknown field {other:?}; known: position, velocity, acceleration, density, pressure, mass, h, phase, kind"))),
+    })
+}
+
+fn set_field<const D: usize>(sim: &mut Engine<D>, name: &str, arr: &Bound<'_, PyAny>) -> PyResult<()>
+where
+    Dim<D>: DimOps,
+{
+    let n = sim.particles().len();
+    let d = PyDict::new(arr.py());
+    d.set_item(name, arr)?;
+    let cols = if matches!(name, "position" | "velocity") { D } else { 1 };
+    let Some((_, vals)) = array_f64(&d, name, Some(n), cols)? else { unreachable!() };
+    if !vals.iter().all(|v| v.is_finite()) {
+        return Err(bad(name, "non-finite entries", "finite values"));
+    }
+    let domain = sim.config().domain.clone();
+    let p = sim.particles_mut();
+    let ids: Vec<usize> = p.id.iter().map(|&i| i as usize).collect();
+    match name {
+        "position" | "velocity" => {
+            for (k, &id) in ids.iter().enumerate() {
+                let v = VecD::<D>::from_iterator(vals[id * D..(id + 1) * D].iter().copied());
+                if name == "position" {
+                    if !domain.contains(&v) {
+                        return Err(bad(&format!("position[{id}]"), format!("{:?}", v.as_slice()), "a point inside the domain"));
+                    }
+                    p.x[k] = domain.wrap(v);
+                } else {
+                    p.v[k] = v;
+                }
+            }
+        }
+        "density" | "mass" | "h" => {
+            if !vals.iter().all(|v| *v > 0.0) {
+                return Err(bad(name, "entries <= 0", "values > 0"));
+            }
+            let inv_d = 1.0 / D as Real;
+            for (k, &id) in ids.iter().enumerate() {
+                match name {
+                    "density" => p.rho[k] = vals[id],
+                    "mass" => p.mass[k] = vals[id],
+                    _ => p.h[k] = vals[id],
+                }
+                p.h_rho[k] = p.h[k] * p.rho[k].powf(inv_d);
+            }
+        }
+        other => return Err(PyValueError::new_err(format!("field {other:?} cannot be set; settable: position, velocity, density, mass, h"))),
+    }
+    Ok(())
+}
+
+/// A running SPH simulation (2D or 3D, chosen by `config["dim"]`).
+#[pyclass(module = "marangoni._core")]
+struct Simulation {
+    inner: AnySim,
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    fn new(config: &Bound<'_, PyDict>, particles: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let dim: usize = opt(config, "dim", "config.")?.unwrap_or(2);
+        let inner = match dim {
+            2 => AnySim::D2(Engine::new(parse_config::<2>(config)?, parse_particles::<2>(particles)?).map_err(to_py)?),
+            3 => AnySim::D3(Engine::new(parse_config::<3>(config)?, parse_particles::<3>(particles)?).map_err(to_py)?),
+            other => return Err(bad("dim", other, "2 or 3")),
+        };
+        Ok(Simulation { inner })
+    }
+
+    /// Take `n` steps (GIL released).
+    #[pyo3(signature = (n = 1))]
+    fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
+        py.detach(|| {
+            dispatch!(mut self, s => {
+                for _ in 0..n {
+                    s.step()?;
+                }
+                Ok(())
+            })
+        })
+        .map_err(to_py)
+    }
+
+    /// Step until `t_end` or until `max_wall_s` of wall time; returns the steps taken.
+    #[pyo3(signature = (t_end, max_wall_s = f64::INFINITY))]
+    fn run_until(&mut self, py: Python<'_>, t_end: f64, max_wall_s: f64) -> PyResult<u64> {
+        py.detach(|| dispatch!(mut self, s => s.run_until(t_end, max_wall_s))).map_err(to_py)
+    }
+
+    /// A field by name, as a numpy copy in input particle order.
+    fn get_field<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        dispatch!(self, s => field(py, s, name))
+    }
+
+    /// Overwrite a field (input particle order); rates are recomputed before the next step.
+    fn set_field(&mut self, name: &str, array: &Bound<'_, PyAny>) -> PyResult<()> {
+        dispatch!(mut self, s => set_field(s, name, array))
+    }
+
+    #[getter]
+    fn position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "position")
+    }
+    #[getter]
+    fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "velocity")
+    }
+    #[getter]
+    fn acceleration<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "acceleration")
+    }
+    #[getter]
+    fn density<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "density")
+    }
+    #[getter]
+    fn pressure<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "pressure")
+    }
+    #[getter]
+    fn mass<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "mass")
+    }
+    #[getter]
+    fn h<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "h")
+    }
+    #[getter]
+    fn phase<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "phase")
+    }
+    #[getter]
+    fn kind<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "kind")
+    }
+    #[getter]
+    fn time(&self) -> f64 {
+        dispatch!(self, s => s.time())
+    }
+    #[getter]
+    fn step_count(&self) -> u64 {
+        dispatch!(self, s => s.step_count())
+    }
+    #[getter]
+    fn n_particles(&self) -> usize {
+        dispatch!(self, s => s.particles().len())
+    }
+    #[getter]
+    fn dim(&self) -> usize {
+        match self.inner {
+            AnySim::D2(_) => 2,
+            AnySim::D3(_) => 3,
+        }
+    }
+    #[getter]
+    fn threads(&self) -> usize {
+        dispatch!(self, s => s.threads())
+    }
+    /// Directed neighbour pairs of the last neighbour build.
+    #[getter]
+    fn neighbor_pairs(&self) -> usize {
+        dispatch!(self, s => s.neighbor_pairs())
+    }
+
+    /// Time-step limits of the last step: acoustic, viscous, force, dt, binding.
+    fn dt_limits<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let l = dispatch!(mut self, s => s.limits()).map_err(to_py)?;
+        let d = PyDict::new(py);
+        for (name, v) in l.all() {
+            d.set_item(name, v)?;
+        }
+        d.set_item("dt", l.dt)?;
+        d.set_item("binding", l.binding)?;
+        Ok(d)
+    }
+
+    /// Kinetic energy, peak speed and density variation of the fluid, and the time step.
+    fn diagnostics<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let l = dispatch!(mut self, s => s.limits()).map_err(to_py)?;
+        let g = dispatch!(self, s => s.diagnostics());
+        let d = PyDict::new(py);
+        d.set_item("time", g.time)?;
+        d.set_item("dt", l.dt)?;
+        d.set_item("kinetic_energy", g.kinetic_energy)?;
+        d.set_item("max_speed", g.max_speed)?;
+        d.set_item("density_variation", g.density_variation)?;
+        d.set_item("binding_limit", l.binding)?;
+        Ok(d)
+    }
+
+    /// Seconds spent per stage so far: neighbors, rates, integrate, and the steps timed.
+    fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = dispatch!(self, s => s.timings());
+        let d = PyDict::new(py);
+        d.set_item("neighbors", t.neighbors)?;
+        d.set_item("rates", t.rates)?;
+        d.set_item("integrate", t.integrate)?;
+        d.set_item("steps", t.steps)?;
+        Ok(d)
+    }
+}
+
+/// The native core of marangoni.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Simulation>()?;
+    m.add("InstabilityError", m.py().get_type::<InstabilityError>())?;
+    m.add("StabilityLimitError", m.py().get_type::<StabilityLimitError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,55 @@
+//! Dummy wall particles (Adami, Hu & Adams 2012, J. Comput. Phys. 231, 7057).
+use crate::dim::{Dim, DimOps};
+use crate::kernel::Kernel;
+use crate::particles::Kind;
+use crate::physics::{Ctx, MIN_ROWS};
+use crate::{Real, VecD};
+use rayon::prelude::*;
+
+/// Wall state extrapolated from the fluid, written for wall particles only.
+///
+/// p_w = (Σ_f p_f W_wf + (g − a_w)·Σ_f ρ_f r_wf W_wf) / Σ_f W_wf (Adami et al. 2012, eq 27,
+/// walls at rest so a_w = 0), ρ_w from the wall phase's EOS inverse (eq 28), and the ghost
+/// velocity 2 v_w − ṽ_f with ṽ_f = Σ_f v_f W_wf / Σ_f W_wf (eq 22–23) for the no-slip viscous
+/// term. A wall particle with no fluid in reach keeps ρ0, p_b and its own velocity.
+pub fn extrapolate_walls<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, p_out: &mut [Real], rho_out: &mut [Real], v_ghost: &mut [VecD<D>])
+where
+    Dim<D>: DimOps,
+{
+    let p = ctx.p;
+    let g = ctx.cfg.gravity;
+    p_out.par_iter_mut().zip(rho_out.par_iter_mut()).zip(v_ghost.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(
+        |(w, ((pw, rw), vg))| {
+            if p.kind[w] != Kind::Wall {
+                return;
+            }
+            let xw = p.x[w];
+            let hw = p.h[w];
+            let (mut sw, mut sp) = (0.0, 0.0);
+            let mut srr = VecD::<D>::zeros();
+            let mut sv = VecD::<D>::zeros();
+            for &f in ctx.nbrs.neighbors(w) {
+                let f = f as usize;
+                if p.kind[f] != Kind::Fluid {
+                    continue;
+                }
+                let rwf = ctx.domain.min_image(xw - p.x[f]);
+                let wgt = K::w(rwf.norm(), hw);
+                sw += wgt;
+                sp += p.p[f] * wgt;
+                srr += rwf * (p.rho[f] * wgt);
+                sv += p.v[f] * wgt;
+            }
+            let eos = &ctx.eos[p.phase[w] as usize];
+            if sw > 0.0 {
+                *pw = (sp + g.dot(&srr)) / sw;
+                *rw = eos.density(*pw);
+                *vg = p.v[w] * 2.0 - sv / sw;
+            } else {
+                *pw = ctx.cfg.fluids[p.phase[w] as usize].p_background;
+                *rw = eos.rho0();
+                *vg = p.v[w];
+            }
+        },
+    );
+}

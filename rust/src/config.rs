@@ -1,0 +1,188 @@
+//! Typed run configuration. Strings are matched once, at the Python boundary.
+use crate::error::{Result, SphError};
+use crate::neighbors::Domain;
+use crate::{Real, VecD};
+
+/// Which smoothing kernel the passes use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KernelKind {
+    /// [`crate::kernel::CubicSpline`], the paper's.
+    CubicSpline,
+    /// [`crate::kernel::WendlandC2`].
+    WendlandC2,
+}
+
+/// Fixed smoothing length, or variable h with the grad-h terms of paper eqs 5–8.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SmoothingMode {
+    /// h constant per particle; no grad-h work is done.
+    Fixed,
+    /// h ρ^(1/D) constant (paper eq 7 integrated) and the correction f_i of eq 8.
+    GradH,
+}
+
+/// Velocity condition that dummy wall particles impose on the viscous term.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WallSlip {
+    /// Ghost velocity 2 v_wall − ṽ_fluid (Adami, Hu & Adams 2012, eq 23).
+    NoSlip,
+    /// Walls take no part in the viscous term: zero shear stress.
+    FreeSlip,
+}
+
+/// Material constants of one fluid phase.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FluidProps {
+    /// Name, for messages.
+    pub name: String,
+    /// Reference density ρ0 [kg/m^D].
+    pub rho0: Real,
+    /// Reference sound speed c0 [m/s].
+    pub c0: Real,
+    /// Tait exponent γ.
+    pub gamma: Real,
+    /// Dynamic viscosity μ [Pa s].
+    pub mu: Real,
+    /// Background pressure added to the Tait law [Pa].
+    pub p_background: Real,
+}
+
+/// Monaghan (1992) artificial viscosity coefficients.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArtificialViscosity {
+    /// Linear coefficient α.
+    pub alpha: Real,
+    /// Quadratic coefficient β.
+    pub beta: Real,
+}
+
+/// Safety factors of the time-step limits (DESIGN §5; Morris et al. 1997).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cfl {
+    /// dt ≤ C h / (c + |v|max).
+    pub acoustic: Real,
+    /// dt ≤ C h² / ν_max.
+    pub viscous: Real,
+    /// dt ≤ C sqrt(h / |a|max).
+    pub force: Real,
+}
+
+impl Default for Cfl {
+    fn default() -> Self {
+        Cfl { acoustic: 0.25, viscous: 0.125, force: 0.25 }
+    }
+}
+
+/// Everything a [`crate::Simulation`] needs besides the particles.
+#[derive(Clone, Debug)]
+pub struct Config<const D: usize> {
+    /// Box covered by the cell list, wall particles included; periodic axes wrap.
+    pub domain: Domain<D>,
+    /// Kernel.
+    pub kernel: KernelKind,
+    /// Fixed h or grad-h.
+    pub smoothing: SmoothingMode,
+    /// Body acceleration [m/s²].
+    pub gravity: VecD<D>,
+    /// Fluid phases; a particle's `phase` indexes this list.
+    pub fluids: Vec<FluidProps>,
+    /// Artificial viscosity (α = β = 0 switches it off).
+    pub artificial_viscosity: ArtificialViscosity,
+    /// Wall velocity condition.
+    pub wall_slip: WallSlip,
+    /// Time-step safety factors.
+    pub cfl: Cfl,
+    /// A user-fixed time step, checked against the limits.
+    pub dt_fixed: Option<Real>,
+    /// Run a fixed dt above a limit anyway.
+    pub dt_override: bool,
+    /// δ of the density diffusion term (δ-SPH; 0 switches it off, 0.1 is usual).
+    pub density_diffusion: Real,
+    /// Worker threads (0: all cores).
+    pub threads: usize,
+    /// Re-sort particle data by cell every this many steps (locality; the cell list itself is
+    /// rebuilt every step).
+    pub resort_every: u32,
+    /// A fluid speed above this fraction of the sound speed stops the run (weak compressibility
+    /// no longer holds: the run is going unstable).
+    pub max_mach: Real,
+}
+
+fn finite_pos(field: &str, v: Real) -> Result<()> {
+    if !(v.is_finite() && v > 0.0) {
+        return Err(SphError::config(field, v, "a finite number > 0"));
+    }
+    Ok(())
+}
+
+impl<const D: usize> Config<D> {
+    /// A configuration with defaults for everything but the domain and fluids.
+    pub fn new(domain: Domain<D>, fluids: Vec<FluidProps>) -> Self {
+        Config {
+            domain,
+            kernel: KernelKind::CubicSpline,
+            smoothing: SmoothingMode::Fixed,
+            gravity: VecD::<D>::zeros(),
+            fluids,
+            artificial_viscosity: ArtificialViscosity { alpha: 0.0, beta: 0.0 },
+            wall_slip: WallSlip::NoSlip,
+            cfl: Cfl::default(),
+            dt_fixed: None,
+            dt_override: false,
+            density_diffusion: 0.0,
+            threads: 0,
+            resort_every: 10,
+            max_mach: 0.5,
+        }
+    }
+
+    /// Check every value against its allowed range; the error names the field.
+    pub fn validate(&self) -> Result<()> {
+        if self.fluids.is_empty() {
+            return Err(SphError::config("fluids", "[]", "at least one fluid"));
+        }
+        for (k, f) in self.fluids.iter().enumerate() {
+            finite_pos(&format!("fluids[{k}].density"), f.rho0)?;
+            finite_pos(&format!("fluids[{k}].sound_speed"), f.c0)?;
+            if !(f.gamma.is_finite() && f.gamma >= 1.0 && f.gamma <= 10.0) {
+                return Err(SphError::config(format!("fluids[{k}].gamma"), f.gamma, "a number in [1, 10]"));
+            }
+            if !(f.mu.is_finite() && f.mu >= 0.0) {
+                return Err(SphError::config(format!("fluids[{k}].viscosity"), f.mu, "a finite number >= 0 (dynamic viscosity, Pa s)"));
+            }
+            if !f.p_background.is_finite() {
+                return Err(SphError::config(format!("fluids[{k}].background_pressure"), f.p_background, "a finite number"));
+            }
+        }
+        for (k, g) in self.gravity.iter().enumerate() {
+            if !g.is_finite() {
+                return Err(SphError::config(format!("gravity[{k}]"), g, "a finite number"));
+            }
+        }
+        let av = self.artificial_viscosity;
+        if !(av.alpha.is_finite() && (0.0..=10.0).contains(&av.alpha)) {
+            return Err(SphError::config("artificial_viscosity.alpha", av.alpha, "a number in [0, 10]"));
+        }
+        if !(av.beta.is_finite() && (0.0..=10.0).contains(&av.beta)) {
+            return Err(SphError::config("artificial_viscosity.beta", av.beta, "a number in [0, 10]"));
+        }
+        for (name, v, hi) in [("cfl.acoustic", self.cfl.acoustic, 1.0), ("cfl.viscous", self.cfl.viscous, 0.5), ("cfl.force", self.cfl.force, 1.0)] {
+            if !(v.is_finite() && v > 0.0 && v <= hi) {
+                return Err(SphError::config(name, v, format!("a number in (0, {hi}]")));
+            }
+        }
+        if let Some(dt) = self.dt_fixed {
+            finite_pos("dt", dt)?;
+        }
+        if !(self.density_diffusion.is_finite() && (0.0..=1.0).contains(&self.density_diffusion)) {
+            return Err(SphError::config("density_diffusion", self.density_diffusion, "a number in [0, 1] (δ of δ-SPH; 0.1 is usual)"));
+        }
+        if self.resort_every == 0 {
+            return Err(SphError::config("resort_every", 0, "an integer >= 1"));
+        }
+        if !(self.max_mach.is_finite() && self.max_mach > 0.0 && self.max_mach <= 10.0) {
+            return Err(SphError::config("max_mach", self.max_mach, "a number in (0, 10]"));
+        }
+        Ok(())
+    }
+}

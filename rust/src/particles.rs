@@ -1,0 +1,142 @@
+//! Particle storage: a structure of arrays.
+//!
+//! Every per-particle field is declared once, in the macro call below, so re-sorting, resizing
+//! and field listing cannot drift apart.
+use crate::error::{Result, SphError};
+use crate::{Real, VecD};
+
+/// What a particle is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[repr(u8)]
+pub enum Kind {
+    /// Moves with the flow.
+    #[default]
+    Fluid = 0,
+    /// Dummy wall particle (fixed position, extrapolated pressure).
+    Wall = 1,
+}
+
+impl Kind {
+    /// From the integer code used at the Python boundary.
+    pub fn from_code(code: u8) -> Option<Kind> {
+        match code {
+            0 => Some(Kind::Fluid),
+            1 => Some(Kind::Wall),
+            _ => None,
+        }
+    }
+}
+
+fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+    let sorted: Vec<T> = order.iter().map(|&k| v[k as usize]).collect();
+    *v = sorted;
+}
+
+macro_rules! particle_fields {
+    ($( $(#[$doc:meta])* $name:ident : $ty:ty = $default:expr ),* $(,)?) => {
+        /// All particles of a run, structure-of-arrays.
+        #[derive(Clone, Debug, Default)]
+        pub struct Particles<const D: usize> {
+            $( $(#[$doc])* pub $name: Vec<$ty>, )*
+        }
+
+        impl<const D: usize> Particles<D> {
+            /// Names of all fields, in declaration order.
+            pub const FIELDS: &'static [&'static str] = &[$(stringify!($name)),*];
+
+            /// `n` particles with every field at its default.
+            pub fn with_len(n: usize) -> Self {
+                Particles { $( $name: vec![$default; n], )* }
+            }
+
+            /// Reorder every field: new[k] = old[order[k]].
+            pub fn permute(&mut self, order: &[u32]) {
+                $( gather(&mut self.$name, order); )*
+            }
+
+            /// Check every field has the same length.
+            fn lengths_agree(&self) -> Option<(&'static str, usize)> {
+                let n = self.id.len();
+                $( if self.$name.len() != n { return Some((stringify!($name), self.$name.len())); } )*
+                None
+            }
+        }
+    };
+}
+
+particle_fields! {
+    /// Original index, stable across re-sorting.
+    id: u32 = 0,
+    /// Position.
+    x: VecD<D> = VecD::<D>::zeros(),
+    /// Velocity (walls: their prescribed velocity).
+    v: VecD<D> = VecD::<D>::zeros(),
+    /// Mass.
+    mass: Real = 0.0,
+    /// Density.
+    rho: Real = 0.0,
+    /// Pressure.
+    p: Real = 0.0,
+    /// Smoothing length.
+    h: Real = 0.0,
+    /// Fluid phase (index into the configuration's fluids).
+    phase: u32 = 0,
+    /// Fluid or wall.
+    kind: Kind = Kind::Fluid,
+    /// h ρ^(1/D): invariant of paper eq 7, fixes h from ρ under grad-h.
+    h_rho: Real = 0.0,
+    /// Acceleration (rate of v).
+    a: VecD<D> = VecD::<D>::zeros(),
+    /// Rate of density.
+    drho: Real = 0.0,
+    /// Grad-h correction f_i (paper eq 8); 1 with fixed h.
+    f_gradh: Real = 1.0,
+    /// Wall ghost velocity used by the viscous term (Adami et al. 2012).
+    v_ghost: VecD<D> = VecD::<D>::zeros(),
+}
+
+impl<const D: usize> Particles<D> {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+    /// No particles at all.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    /// Check lengths, finiteness and ranges of the user-set fields.
+    pub fn validate(&self, n_fluids: usize) -> Result<()> {
+        if let Some((name, len)) = self.lengths_agree() {
+            return Err(SphError::config(format!("particles.{name}"), format!("length {len}"), format!("length {} (as every field)", self.len())));
+        }
+        if self.is_empty() {
+            return Err(SphError::config("particles", "0 particles", "at least one particle"));
+        }
+        for i in 0..self.len() {
+            let bad = |field: &str, v: String, allowed: &str| Err(SphError::config(format!("particles.{field}[{i}]"), v, allowed.to_string()));
+            if !self.x[i].iter().all(|c| c.is_finite()) {
+                return bad("position", format!("{:?}", self.x[i].as_slice()), "finite coordinates");
+            }
+            if !self.v[i].iter().all(|c| c.is_finite()) {
+                return bad("velocity", format!("{:?}", self.v[i].as_slice()), "finite components");
+            }
+            if !(self.mass[i].is_finite() && self.mass[i] > 0.0) {
+                return bad("mass", self.mass[i].to_string(), "a finite number > 0");
+            }
+            if !(self.rho[i].is_finite() && self.rho[i] > 0.0) {
+                return bad("density", self.rho[i].to_string(), "a finite number > 0");
+            }
+            if !(self.h[i].is_finite() && self.h[i] > 0.0) {
+                return bad("h", self.h[i].to_string(), "a finite number > 0");
+            }
+            if self.phase[i] as usize >= n_fluids {
+                return bad("phase", self.phase[i].to_string(), &format!("an index in [0, {})", n_fluids));
+            }
+        }
+        if !self.kind.iter().any(|k| *k == Kind::Fluid) {
+            return Err(SphError::config("particles.kind", "no fluid particle", "at least one particle of kind 0 (fluid)"));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,39 @@
+//! Physics passes: pure functions over the particle arrays and the neighbour list.
+//!
+//! Each model family lives in its own file and exposes (a) the pair term as a small
+//! `#[inline]` function named after its source and (b) the pass that loops over neighbours.
+//! The step function in [`crate::simulation`] decides which passes run, so a scene pays only
+//! for the physics it switches on.
+use crate::config::{Config, FluidProps};
+use crate::eos::Tait;
+use crate::neighbors::{Domain, NeighborList};
+use crate::particles::Particles;
+
+pub mod continuity;
+pub mod momentum;
+pub mod viscosity;
+
+/// Read-only view every pass gets.
+pub struct Ctx<'a, const D: usize> {
+    /// Particle arrays.
+    pub p: &'a Particles<D>,
+    /// CSR neighbour list over `p`.
+    pub nbrs: &'a NeighborList,
+    /// Domain (for the minimum image on periodic axes).
+    pub domain: &'a Domain<D>,
+    /// Run configuration.
+    pub cfg: &'a Config<D>,
+    /// One equation of state per fluid.
+    pub eos: &'a [Tait],
+}
+
+impl<const D: usize> Ctx<'_, D> {
+    /// Material of particle i.
+    #[inline]
+    pub fn fluid(&self, i: usize) -> &FluidProps {
+        &self.cfg.fluids[self.p.phase[i] as usize]
+    }
+}
+
+/// Minimum rows per rayon task: rayon costs ~10–20 µs per region, so tasks must be fat.
+pub const MIN_ROWS: usize = 512;

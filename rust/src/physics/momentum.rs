@@ -1,0 +1,77 @@
+//! The fused momentum pass (paper eq 6): pressure, artificial and laminar viscosity, body force.
+use super::viscosity::{artificial_viscosity_monaghan1992, viscosity_morris1997};
+use super::{Ctx, MIN_ROWS};
+use crate::config::WallSlip;
+use crate::dim::{Dim, DimOps};
+use crate::kernel::Kernel;
+use crate::particles::Kind;
+use crate::VecD;
+use rayon::prelude::*;
+
+/// Acceleration of every fluid particle (walls get zero), gathered over the
+/// CSR neighbour list so each particle writes only itself: race-free and bit-identical for any
+/// thread count.
+///
+/// a_i = −Σ_j m_j (f_i p_i/ρ_i² ∇_iW(h_i) + f_j p_j/ρ_j² ∇_iW(h_j) + Π_ij ∇_iW̄) + viscous + g
+/// (paper eq 6; with grad-h the two gradients are evaluated at each particle's own h, as in
+/// Price 2012, eq 37, which conserves momentum exactly; with fixed h both are the same).
+/// Wall neighbours enter with their extrapolated pressure and density (Adami et al. 2012),
+/// their prescribed velocity in the Π term and their ghost velocity in the viscous term.
+pub fn acceleration<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, grad_h: bool, a: &mut [VecD<D>])
+where
+    Dim<D>: DimOps,
+{
+    let p = ctx.p;
+    let av = ctx.cfg.artificial_viscosity;
+    let use_av = av.alpha > 0.0 || av.beta > 0.0;
+    let no_slip = ctx.cfg.wall_slip == WallSlip::NoSlip;
+    let g = ctx.cfg.gravity;
+    a.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ai)| {
+        if p.kind[i] != Kind::Fluid {
+            *ai = VecD::<D>::zeros();
+            return;
+        }
+        let (xi, vi, rhoi, hi, fi) = (p.x[i], p.v[i], p.rho[i], p.h[i], p.f_gradh[i]);
+        let fluid_i = ctx.fluid(i);
+        let mui = fluid_i.mu;
+        let pri = fi * p.p[i] / (rhoi * rhoi);
+        let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
+        let mut acc = VecD::<D>::zeros();
+        for &j in ctx.nbrs.neighbors(i) {
+            let j = j as usize;
+            let rij = ctx.domain.min_image(xi - p.x[j]);
+            let r2 = rij.norm_squared();
+            let r = r2.sqrt();
+            let hj = p.h[j];
+            let gwi = K::grad(&rij, r, hi);
+            let (gwj, gw, hbar) = if grad_h {
+                let gwj = K::grad(&rij, r, hj);
+                (gwj, (gwi + gwj) * 0.5, 0.5 * (hi + hj))
+            } else {
+                (gwi, gwi, hi)
+            };
+            let mj = p.mass[j];
+            let rhoj = p.rho[j];
+            let vij = vi - p.v[j];
+            let prj = p.f_gradh[j] * p.p[j] / (rhoj * rhoj);
+            acc -= (gwi * pri + gwj * prj) * mj;
+            if use_av {
+                let cj = ctx.eos[p.phase[j] as usize].sound_speed(rhoj);
+                let pi_ij = artificial_viscosity_monaghan1992(av.alpha, av.beta, vij.dot(&rij), r2, hbar, 0.5 * (ci + cj), 0.5 * (rhoi + rhoj));
+                acc -= gw * (mj * pi_ij);
+            }
+            if p.kind[j] == Kind::Wall {
+                if no_slip && mui > 0.0 {
+                    let vij_ghost = vi - p.v_ghost[j];
+                    acc += viscosity_morris1997(mj, 2.0 * mui, rhoi, rhoj, &rij, r2, hbar, &gw, &vij_ghost);
+                }
+            } else {
+                let mu_sum = mui + ctx.fluid(j).mu;
+                if mu_sum > 0.0 {
+                    acc += viscosity_morris1997(mj, mu_sum, rhoi, rhoj, &rij, r2, hbar, &gw, &vij);
+                }
+            }
+        }
+        *ai = acc + g;
+    });
+}

@@ -1,0 +1,425 @@
+//! The simulation: owns the state, the neighbour structures and the thread pool.
+use crate::boundary::extrapolate_walls;
+use crate::config::{Config, KernelKind, SmoothingMode};
+use crate::dim::{Dim, DimOps};
+use crate::eos::Tait;
+use crate::error::{Result, SphError};
+use crate::integrator::{drift, drift_density, kick};
+use crate::kernel::{CubicSpline, Kernel, WendlandC2};
+use crate::neighbors::{CellList, NeighborList};
+use crate::particles::{Kind, Particles};
+use crate::physics::continuity::density_rate;
+use crate::physics::momentum::acceleration;
+use crate::physics::{Ctx, MIN_ROWS};
+use crate::timestep::{self, Limits};
+use crate::{Real, VecD};
+use rayon::prelude::*;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Whole-run summary numbers for monitoring and output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Diagnostics {
+    /// Simulated time [s].
+    pub time: Real,
+    /// Last step [s] (0 before the first step).
+    pub dt: Real,
+    /// Σ ½ m v² over fluid particles [J per unit depth in 2D].
+    pub kinetic_energy: Real,
+    /// max |v| over fluid particles.
+    pub max_speed: Real,
+    /// max |ρ/ρ0 − 1| over fluid particles: how far from incompressible the run is.
+    pub density_variation: Real,
+}
+
+/// Accumulated wall-clock seconds per stage, for benchmarks and the progress line.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timings {
+    /// Cell list, re-sort and CSR neighbour list.
+    pub neighbors: f64,
+    /// EOS, grad-h, wall extrapolation and the fluid-rate pass.
+    pub rates: f64,
+    /// Kicks, drift, time step and state checks.
+    pub integrate: f64,
+    /// Steps timed.
+    pub steps: u64,
+}
+
+/// A running SPH simulation in D dimensions.
+pub struct Simulation<const D: usize> {
+    cfg: Config<D>,
+    eos: Vec<Tait>,
+    p: Particles<D>,
+    cells: CellList<D>,
+    nbrs: NeighborList,
+    time: Real,
+    step: u64,
+    limits: Option<Limits>,
+    rates_valid: bool,
+    since_sort: u32,
+    has_walls: bool,
+    pool: Arc<rayon::ThreadPool>,
+    scratch_p: Vec<Real>,
+    scratch_rho: Vec<Real>,
+    timings: Timings,
+}
+
+impl<const D: usize> Simulation<D>
+where
+    Dim<D>: DimOps,
+{
+    /// Validate the configuration and particles and set up the run. Particle ids are their
+    /// indices in `particles` as given.
+    pub fn new(cfg: Config<D>, mut particles: Particles<D>) -> Result<Self> {
+        cfg.validate()?;
+        particles.validate(cfg.fluids.len())?;
+        for (i, x) in particles.x.iter().enumerate() {
+            if !cfg.domain.contains(x) {
+                return Err(SphError::OutOfDomain {
+                    index: i,
+                    step: 0,
+                    time: 0.0,
+                    position: x.iter().copied().collect(),
+                    min: cfg.domain.min.iter().copied().collect(),
+                    max: cfg.domain.max.iter().copied().collect(),
+                });
+            }
+        }
+        let n = particles.len();
+        let inv_d = 1.0 / D as Real;
+        for i in 0..n {
+            particles.id[i] = i as u32;
+            particles.h_rho[i] = particles.h[i] * particles.rho[i].powf(inv_d);
+            particles.f_gradh[i] = 1.0;
+            particles.x[i] = cfg.domain.wrap(particles.x[i]);
+            particles.v_ghost[i] = particles.v[i];
+        }
+        let eos: Vec<Tait> = cfg.fluids.iter().map(Tait::new).collect();
+        for i in 0..n {
+            particles.p[i] = eos[particles.phase[i] as usize].pressure(particles.rho[i]);
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(cfg.threads)
+            .build()
+            .map_err(|e| SphError::config("threads", cfg.threads, format!("a thread count the system can start ({e})")))?;
+        let has_walls = particles.kind.iter().any(|k| *k == Kind::Wall);
+        Ok(Simulation {
+            since_sort: cfg.resort_every,
+            cfg,
+            eos,
+            p: particles,
+            cells: CellList::new(),
+            nbrs: NeighborList::new(),
+            time: 0.0,
+            step: 0,
+            limits: None,
+            rates_valid: false,
+            has_walls,
+            pool: Arc::new(pool),
+            scratch_p: vec![0.0; n],
+            scratch_rho: vec![0.0; n],
+            timings: Timings::default(),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &Config<D> {
+        &self.cfg
+    }
+    /// The particles, in the current (cell-sorted) order; `id` maps back to the input order.
+    pub fn particles(&self) -> &Particles<D> {
+        &self.p
+    }
+    /// Mutable particles; rates are recomputed before the next step.
+    pub fn particles_mut(&mut self) -> &mut Particles<D> {
+        self.rates_valid = false;
+        &mut self.p
+    }
+    /// Simulated time.
+    pub fn time(&self) -> Real {
+        self.time
+    }
+    /// Steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+    /// Limits of the last step taken (or of the initial state before any step).
+    pub fn limits(&mut self) -> Result<Limits> {
+        if let Some(l) = self.limits {
+            return Ok(l);
+        }
+        self.ensure_rates()?;
+        let mut l = timestep::limits(&self.p, &self.cfg, &self.eos);
+        if let Some(dt) = self.cfg.dt_fixed {
+            l.dt = dt;
+        }
+        Ok(l)
+    }
+    /// Number of threads of the pool.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+    /// Wall-clock time per stage so far.
+    pub fn timings(&self) -> Timings {
+        self.timings
+    }
+    /// Neighbour pairs (directed) of the last neighbour build.
+    pub fn neighbor_pairs(&self) -> usize {
+        self.nbrs.total_pairs()
+    }
+
+    /// A field copied into input (id) order.
+    pub fn in_id_order<T: Copy>(&self, field: &[T]) -> Vec<T> {
+        let mut out = field.to_vec();
+        for (k, &id) in self.p.id.iter().enumerate() {
+            out[id as usize] = field[k];
+        }
+        out
+    }
+
+    /// Kinetic energy, peak speed and density variation of the fluid.
+    pub fn diagnostics(&self) -> Diagnostics {
+        let p = &self.p;
+        let eos = &self.eos;
+        let (ke, v2, dv) = (0..p.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| {
+                let v2 = p.v[i].norm_squared();
+                (0.5 * p.mass[i] * v2, v2, (p.rho[i] / eos[p.phase[i] as usize].rho0() - 1.0).abs())
+            })
+            // Pairwise f64 sums depend on the split; the fold below is ordered per chunk and
+            // chunks are fixed by with_min_len, which keeps 1- and 2-thread runs equal enough for
+            // a diagnostic (the state itself never depends on this).
+            .reduce(|| (0.0, 0.0, 0.0), |a, b| (a.0 + b.0, a.1.max(b.1), a.2.max(b.2)));
+        Diagnostics { time: self.time, dt: self.limits.map_or(0.0, |l| l.dt), kinetic_energy: ke, max_speed: v2.sqrt(), density_variation: dv }
+    }
+
+    /// One time step.
+    pub fn step(&mut self) -> Result<()> {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| {
+            let dt = self.choose_dt()?;
+            self.advance(dt)
+        })
+    }
+
+    /// Step until `t_end` (the last step shortened to land on it) or until `max_wall_s`
+    /// seconds of wall time have passed. Returns the number of steps taken.
+    pub fn run_until(&mut self, t_end: Real, max_wall_s: f64) -> Result<u64> {
+        if !t_end.is_finite() {
+            return Err(SphError::config("t_end", t_end, "a finite time"));
+        }
+        let start = Instant::now();
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| {
+            let mut taken = 0;
+            while self.time < t_end * (1.0 - 1e-14) - 1e-300 {
+                let mut dt = self.choose_dt()?;
+                let remaining = t_end - self.time;
+                if dt >= remaining {
+                    dt = remaining;
+                } else if dt > 0.5 * remaining {
+                    // Two equal steps instead of a full one and a sliver.
+                    dt = 0.5 * remaining;
+                }
+                self.advance(dt)?;
+                if let Some(l) = self.limits.as_mut() {
+                    l.dt = dt;
+                }
+                taken += 1;
+                if start.elapsed().as_secs_f64() >= max_wall_s {
+                    break;
+                }
+            }
+            Ok(taken)
+        })
+    }
+
+    fn ensure_rates(&mut self) -> Result<()> {
+        if !self.rates_valid {
+            let pool = Arc::clone(&self.pool);
+            pool.install(|| self.compute_rates())?;
+            self.rates_valid = true;
+        }
+        Ok(())
+    }
+
+    fn choose_dt(&mut self) -> Result<Real> {
+        if !self.rates_valid {
+            self.compute_rates()?;
+            self.rates_valid = true;
+        }
+        let t0 = Instant::now();
+        let mut l = timestep::limits(&self.p, &self.cfg, &self.eos);
+        if let Some(dt) = self.cfg.dt_fixed {
+            if dt > l.dt && !self.cfg.dt_override {
+                return Err(SphError::StabilityLimit { dt, limit: l.binding, max: l.dt });
+            }
+            l.dt = dt;
+        }
+        self.limits = Some(l);
+        self.timings.integrate += t0.elapsed().as_secs_f64();
+        Ok(l.dt)
+    }
+
+    fn advance(&mut self, dt: Real) -> Result<()> {
+        let t0 = Instant::now();
+        kick(&mut self.p, 0.5 * dt);
+        drift(&mut self.p, dt, &self.cfg.domain);
+        self.timings.integrate += t0.elapsed().as_secs_f64();
+        match self.cfg.kernel {
+            KernelKind::CubicSpline => self.advance_rates::<CubicSpline>(dt)?,
+            KernelKind::WendlandC2 => self.advance_rates::<WendlandC2>(dt)?,
+        }
+        let t1 = Instant::now();
+        kick(&mut self.p, 0.5 * dt);
+        self.time += dt;
+        self.step += 1;
+        self.check_state()?;
+        self.timings.integrate += t1.elapsed().as_secs_f64();
+        self.timings.steps += 1;
+        Ok(())
+    }
+
+    /// Neighbours at the drifted positions, the density drift, then the accelerations.
+    fn advance_rates<K: Kernel<D>>(&mut self, dt: Real) -> Result<()> {
+        let t0 = Instant::now();
+        self.update_neighbors::<K>()?;
+        let t1 = Instant::now();
+        self.timings.neighbors += (t1 - t0).as_secs_f64();
+        self.density_pass::<K>();
+        drift_density(&mut self.p, dt, self.cfg.smoothing);
+        self.timings.rates += t1.elapsed().as_secs_f64();
+        self.force_passes::<K>();
+        Ok(())
+    }
+
+    /// Accelerations of the current state from scratch (start of a run, or after edits).
+    fn compute_rates(&mut self) -> Result<()> {
+        match self.cfg.kernel {
+            KernelKind::CubicSpline => self.compute_rates_with::<CubicSpline>(),
+            KernelKind::WendlandC2 => self.compute_rates_with::<WendlandC2>(),
+        }
+    }
+
+    fn compute_rates_with<K: Kernel<D>>(&mut self) -> Result<()> {
+        self.update_neighbors::<K>()?;
+        // ρ̇ is only needed for f_i (grad-h) here; the density itself does not move.
+        self.density_pass::<K>();
+        self.force_passes::<K>();
+        Ok(())
+    }
+
+    fn density_pass<K: Kernel<D>>(&mut self) {
+        let grad_h = self.cfg.smoothing == SmoothingMode::GradH;
+        let mut f = std::mem::take(&mut self.p.f_gradh);
+        let mut drho = std::mem::take(&mut self.p.drho);
+        density_rate::<K, D>(&self.ctx(), grad_h, &mut f, &mut drho);
+        self.p.f_gradh = f;
+        self.p.drho = drho;
+    }
+
+    fn update_neighbors<K: Kernel<D>>(&mut self) -> Result<()> {
+        let h_max = self.p.h.par_iter().with_min_len(4096).copied().reduce(|| 0.0, Real::max);
+        let cutoff = K::SUPPORT * h_max;
+        if let Err(e) = self.cells.build(&self.cfg.domain, &self.p.x, cutoff) {
+            return Err(match e {
+                SphError::OutOfDomain { index, position, min, max, .. } => {
+                    SphError::OutOfDomain { index: self.p.id[index] as usize, step: self.step, time: self.time, position, min, max }
+                }
+                other => other,
+            });
+        }
+        self.since_sort += 1;
+        if self.since_sort >= self.cfg.resort_every {
+            self.p.permute(&self.cells.order);
+            self.cells.apply_sort();
+            self.since_sort = 0;
+        }
+        let h = &self.p.h;
+        self.nbrs.build(&self.cells, &self.cfg.domain, &self.p.x, |i, j| K::SUPPORT * h[i].max(h[j]));
+        Ok(())
+    }
+
+    /// EOS, wall extrapolation and the momentum pass.
+    fn force_passes<K: Kernel<D>>(&mut self) {
+        let t0 = Instant::now();
+        {
+            let eos = &self.eos;
+            let (pr, rho, phase, kind) = (&mut self.p.p, &self.p.rho, &self.p.phase, &self.p.kind);
+            pr.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, pi)| {
+                if kind[i] == Kind::Fluid {
+                    *pi = eos[phase[i] as usize].pressure(rho[i]);
+                }
+            });
+        }
+        if self.has_walls {
+            let mut wp = std::mem::take(&mut self.scratch_p);
+            let mut wr = std::mem::take(&mut self.scratch_rho);
+            let mut vg = std::mem::take(&mut self.p.v_ghost);
+            extrapolate_walls::<K, D>(&self.ctx(), &mut wp, &mut wr, &mut vg);
+            self.p.v_ghost = vg;
+            let p = &mut self.p;
+            p.p.par_iter_mut().zip(p.rho.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (pi, ri))| {
+                if p.kind[i] == Kind::Wall {
+                    *pi = wp[i];
+                    *ri = wr[i];
+                }
+            });
+            self.scratch_p = wp;
+            self.scratch_rho = wr;
+        }
+        let grad_h = self.cfg.smoothing == SmoothingMode::GradH;
+        let mut a = std::mem::take(&mut self.p.a);
+        acceleration::<K, D>(&self.ctx(), grad_h, &mut a);
+        self.p.a = a;
+        self.timings.rates += t0.elapsed().as_secs_f64();
+    }
+
+    fn ctx(&self) -> Ctx<'_, D> {
+        Ctx { p: &self.p, nbrs: &self.nbrs, domain: &self.cfg.domain, cfg: &self.cfg, eos: &self.eos }
+    }
+
+    /// Stop loudly on NaN, on speeds the weakly compressible model cannot represent, or on
+    /// collapsed density, naming particle, field and likely cause.
+    fn check_state(&self) -> Result<()> {
+        let p = &self.p;
+        let c_max: Vec<Real> = self.cfg.fluids.iter().map(|f| self.cfg.max_mach * f.c0).collect();
+        let bad = (0..p.len()).into_par_iter().with_min_len(4096).find_first(|&i| {
+            p.kind[i] == Kind::Fluid
+                && !(p.x[i].iter().all(|c| c.is_finite())
+                    && p.v[i].iter().all(|c| c.is_finite())
+                    && p.rho[i].is_finite()
+                    && p.v[i].norm() <= c_max[p.phase[i] as usize])
+        });
+        let Some(i) = bad else { return Ok(()) };
+        let id = p.id[i] as usize;
+        let hint = "the time step is too large for the forces, or the sound speed is too low for the flow; lower the CFL factors or dt, raise the sound speed, or refine the resolution".to_string();
+        let field = if !p.x[i].iter().all(|c| c.is_finite()) {
+            "position"
+        } else if !p.v[i].iter().all(|c| c.is_finite()) {
+            "velocity"
+        } else if !p.rho[i].is_finite() {
+            "density"
+        } else {
+            return Err(SphError::Unstable {
+                field: "speed",
+                index: id,
+                step: self.step,
+                time: self.time,
+                value: p.v[i].norm(),
+                limit: c_max[p.phase[i] as usize],
+                hint: format!("speed above max_mach = {} of the sound speed: weak compressibility no longer holds; {hint}", self.cfg.max_mach),
+            });
+        };
+        Err(SphError::NonFinite { field, index: id, step: self.step, time: self.time, hint })
+    }
+
+    /// Total momentum of the fluid (for conservation checks).
+    pub fn momentum(&self) -> VecD<D> {
+        let p = &self.p;
+        (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).fold(VecD::<D>::zeros(), |s, i| s + p.v[i] * p.mass[i])
+    }
+}

@@ -1,0 +1,80 @@
+//! Adaptive time step (DESIGN §5; Morris, Fox & Zhu 1997, eqs 12–13).
+use crate::config::Config;
+use crate::eos::Tait;
+use crate::particles::{Kind, Particles};
+use crate::Real;
+use rayon::prelude::*;
+
+/// The stability limits of the current state and the step taken.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// C h / (c + |v|max).
+    pub acoustic: Real,
+    /// C h² / ν_max (∞ without viscosity).
+    pub viscous: Real,
+    /// C sqrt(h / |a|max) (∞ without acceleration).
+    pub force: Real,
+    /// The step actually used.
+    pub dt: Real,
+    /// Name of the smallest limit.
+    pub binding: &'static str,
+}
+
+impl Limits {
+    /// (name, value) of every limit, for reports.
+    pub fn all(&self) -> [(&'static str, Real); 3] {
+        [("acoustic", self.acoustic), ("viscous", self.viscous), ("force", self.force)]
+    }
+    /// The smallest limit and its name.
+    pub fn min(&self) -> (&'static str, Real) {
+        self.all().into_iter().fold(("acoustic", Real::INFINITY), |m, l| if l.1 < m.1 { l } else { m })
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Extremes {
+    h_min: Real,
+    v2_max: Real,
+    a2_max: Real,
+}
+
+/// Compute the limits from the fluid particles' state (one parallel reduction).
+pub fn limits<const D: usize>(p: &Particles<D>, cfg: &Config<D>, eos: &[Tait]) -> Limits {
+    let nf = cfg.fluids.len();
+    // Per-phase maximum ρ/ρ0 gives the largest local sound speed without a powf per particle.
+    let (ext, rho_ratio) = (0..p.len())
+        .into_par_iter()
+        .with_min_len(4096)
+        .fold(
+            || (Extremes { h_min: Real::INFINITY, v2_max: 0.0, a2_max: 0.0 }, vec![0.0 as Real; nf]),
+            |(mut e, mut rr), i| {
+                if p.kind[i] == Kind::Fluid {
+                    e.h_min = e.h_min.min(p.h[i]);
+                    e.v2_max = e.v2_max.max(p.v[i].norm_squared());
+                    e.a2_max = e.a2_max.max(p.a[i].norm_squared());
+                    let k = p.phase[i] as usize;
+                    rr[k] = rr[k].max(p.rho[i] / eos[k].rho0());
+                }
+                (e, rr)
+            },
+        )
+        .reduce(
+            || (Extremes { h_min: Real::INFINITY, v2_max: 0.0, a2_max: 0.0 }, vec![0.0 as Real; nf]),
+            |(a, ra), (b, rb)| {
+                let e = Extremes { h_min: a.h_min.min(b.h_min), v2_max: a.v2_max.max(b.v2_max), a2_max: a.a2_max.max(b.a2_max) };
+                (e, ra.iter().zip(&rb).map(|(x, y)| x.max(*y)).collect())
+            },
+        );
+    let c_max = eos.iter().zip(&rho_ratio).map(|(e, &r)| e.sound_speed(e.rho0() * r.max(1.0))).fold(0.0, Real::max);
+    let nu_max = cfg.fluids.iter().map(|f| f.mu / f.rho0).fold(0.0, Real::max);
+    let h = ext.h_min;
+    let acoustic = cfg.cfl.acoustic * h / (c_max + ext.v2_max.sqrt());
+    let viscous = if nu_max > 0.0 { cfg.cfl.viscous * h * h / nu_max } else { Real::INFINITY };
+    let a_max = ext.a2_max.sqrt();
+    let force = if a_max > 0.0 { cfg.cfl.force * (h / a_max).sqrt() } else { Real::INFINITY };
+    let mut l = Limits { acoustic, viscous, force, dt: 0.0, binding: "acoustic" };
+    let (name, dt) = l.min();
+    l.dt = dt;
+    l.binding = name;
+    l
+}

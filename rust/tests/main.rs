@@ -1,0 +1,4 @@
+//! Integration tests, one binary.
+mod kernel;
+mod neighbors;
+mod simulation;

@@ -1,0 +1,142 @@
+//! Whole-step checks: conservation, thread determinism, loud failures.
+use marangoni::config::{Config, FluidProps, SmoothingMode};
+use marangoni::neighbors::Domain;
+use marangoni::particles::{Kind, Particles};
+use marangoni::{Simulation, SphError, VecD};
+
+fn water(c0: f64, mu: f64) -> FluidProps {
+    FluidProps { name: "water".into(), rho0: 1000.0, c0, gamma: 7.0, mu, p_background: 0.0 }
+}
+
+/// A periodic 2D box of n×n particles with a smooth shear wave plus a small deterministic
+/// perturbation of positions (so the state is not a lattice symmetry).
+fn periodic_box(n: usize, threads: usize, smoothing: SmoothingMode) -> Simulation<2> {
+    let dx = 1.0e-3;
+    let l = n as f64 * dx;
+    let domain = Domain::new(VecD::<2>::zeros(), VecD::<2>::new(l, l), [true, true]).unwrap();
+    let mut cfg = Config::new(domain, vec![water(1.0, 1.0e-3)]);
+    cfg.threads = threads;
+    cfg.smoothing = smoothing;
+    cfg.artificial_viscosity.alpha = 0.05;
+    let mut p = Particles::<2>::with_len(n * n);
+    let mut s: u64 = 12345;
+    for i in 0..n {
+        for j in 0..n {
+            let k = i * n + j;
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let jitter = ((s % 1000) as f64 / 1000.0 - 0.5) * 0.1 * dx;
+            let x = VecD::<2>::new((i as f64 + 0.5) * dx + jitter, (j as f64 + 0.5) * dx - jitter);
+            p.x[k] = x;
+            p.v[k] = VecD::<2>::new(0.01 * (2.0 * std::f64::consts::PI * x[1] / l).sin(), 0.003 * (2.0 * std::f64::consts::PI * x[0] / l).cos());
+            p.mass[k] = 1000.0 * dx * dx;
+            p.rho[k] = 1000.0;
+            p.h[k] = 1.3 * dx;
+            p.kind[k] = Kind::Fluid;
+        }
+    }
+    Simulation::new(cfg, p).unwrap()
+}
+
+#[test]
+fn momentum_is_conserved_in_a_periodic_box() {
+    for smoothing in [SmoothingMode::Fixed, SmoothingMode::GradH] {
+        let mut sim = periodic_box(24, 0, smoothing);
+        let m0 = sim.momentum();
+        let scale: f64 = sim.particles().mass.iter().sum::<f64>() * 0.01;
+        for _ in 0..50 {
+            sim.step().unwrap();
+        }
+        let drift = (sim.momentum() - m0).norm() / scale;
+        // Pairwise antisymmetric forces: only round-off remains.
+        assert!(drift < 1e-10, "{smoothing:?}: momentum drift {drift:e} of m·U");
+    }
+}
+
+#[test]
+fn results_are_identical_for_one_and_two_threads() {
+    let mut a = periodic_box(30, 1, SmoothingMode::GradH);
+    let mut b = periodic_box(30, 2, SmoothingMode::GradH);
+    for _ in 0..30 {
+        a.step().unwrap();
+        b.step().unwrap();
+    }
+    let xa = a.in_id_order(&a.particles().x);
+    let xb = b.in_id_order(&b.particles().x);
+    let va = a.in_id_order(&a.particles().v);
+    let vb = b.in_id_order(&b.particles().v);
+    assert_eq!(xa, xb, "positions differ between 1 and 2 threads");
+    assert_eq!(va, vb, "velocities differ between 1 and 2 threads");
+    assert_eq!(a.time(), b.time());
+}
+
+#[test]
+fn a_too_large_fixed_dt_is_refused_with_the_limit_named() {
+    let mut sim = periodic_box(12, 1, SmoothingMode::Fixed);
+    let mut cfg = sim.config().clone();
+    let acoustic = 0.25 * 1.3e-3 / (1.0 + 0.0105);
+    cfg.dt_fixed = Some(4.0 * acoustic);
+    let mut bad = Simulation::new(cfg, sim.particles().clone()).unwrap();
+    match bad.step() {
+        Err(SphError::StabilityLimit { limit, .. }) => assert_eq!(limit, "acoustic"),
+        other => panic!("expected a StabilityLimit error, got {other:?}"),
+    }
+    sim.step().unwrap();
+}
+
+#[test]
+fn an_unstable_run_stops_with_a_named_error_not_nan() {
+    let sim = periodic_box(16, 1, SmoothingMode::Fixed);
+    let mut cfg = sim.config().clone();
+    cfg.dt_fixed = Some(2.0e-3); // ~6x the acoustic limit
+    cfg.dt_override = true;
+    cfg.artificial_viscosity.alpha = 0.0;
+    let mut p = sim.particles().clone();
+    for v in p.v.iter_mut() {
+        *v *= 30.0;
+    }
+    let mut sim = Simulation::new(cfg, p).unwrap();
+    let mut err = None;
+    for _ in 0..2000 {
+        if let Err(e) = sim.step() {
+            err = Some(e);
+            break;
+        }
+        assert!(sim.particles().v.iter().all(|v| v.iter().all(|c| c.is_finite())), "NaN slipped through");
+    }
+    match err {
+        Some(SphError::Unstable { field, .. }) => assert_eq!(field, "speed"),
+        Some(SphError::NonFinite { .. }) | Some(SphError::OutOfDomain { .. }) => {}
+        other => panic!("expected an instability error, got {other:?}"),
+    }
+}
+
+#[test]
+fn bad_configuration_names_the_field() {
+    let domain = Domain::new(VecD::<2>::zeros(), VecD::<2>::new(1.0, 1.0), [false, false]).unwrap();
+    let mut f = water(10.0, 1e-3);
+    f.rho0 = -1.0;
+    let cfg = Config::new(domain, vec![f]);
+    let err = cfg.validate().unwrap_err().to_string();
+    assert!(err.contains("fluids[0].density") && err.contains("-1"), "{err}");
+}
+
+#[test]
+fn a_particle_outside_the_domain_is_reported() {
+    let domain = Domain::new(VecD::<2>::zeros(), VecD::<2>::new(1.0, 1.0), [false, false]).unwrap();
+    let cfg = Config::new(domain, vec![water(10.0, 1e-3)]);
+    let mut p = Particles::<2>::with_len(2);
+    p.x[0] = VecD::<2>::new(0.5, 0.5);
+    p.x[1] = VecD::<2>::new(0.5, 1.5);
+    for i in 0..2 {
+        p.mass[i] = 1.0;
+        p.rho[i] = 1000.0;
+        p.h[i] = 0.1;
+    }
+    match Simulation::new(cfg, p) {
+        Err(SphError::OutOfDomain { index, .. }) => assert_eq!(index, 1),
+        Err(e) => panic!("wrong error {e}"),
+        Ok(_) => panic!("accepted a particle outside the domain"),
+    }
+}
