@@ -154,8 +154,10 @@ def test_reserved_keys_are_refused_not_ignored():
     with pytest.raises(CaseError, match="not supported by this version") as err:
         load_case_text(text, "c.toml")
     assert err.value.line == line
-    with pytest.raises(CaseError, match="interface.*not supported"):
-        load_case_text(BASE + '\n[[interface]]\nfluids = ["water", "oil"]\ntension = 0.03\n', "c.toml")
+    text = BASE + '\n[[interface]]\nfluids = ["water", "oil"]\ntension = 0.03\ndtension_dT = -1.0e-4\n'
+    with pytest.raises(CaseError, match=r"interface\[0\]\.dtension_dT: not supported by this version") as err:
+        load_case_text(text, "c.toml")
+    assert err.value.line == len(text.splitlines())
 
 
 @pytest.mark.parametrize(

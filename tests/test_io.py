@@ -193,8 +193,26 @@ def test_plots(tmp_path):
     with pytest.raises(ValueError, match="field"):
         plot_frame(run.frame(-1), field="vorticity")
     written = plot_outputs(tmp_path)
-    assert [p.name for p in written] == ["run.png", "run_diagnostics.png"]
+    # two fluid phases: run.png is coloured by phase, and a speed plot comes with it
+    assert [p.name for p in written] == ["run.png", "run_speed.png", "run_diagnostics.png"]
     assert all(p.stat().st_size > 1000 for p in written)
+    written = plot_outputs(tmp_path, field="speed", out_dir=tmp_path / "speed")
+    assert [p.name for p in written] == ["run.png", "run_diagnostics.png"]
+
+
+def test_plot_by_phase_has_one_colour_per_phase_and_a_legend(tmp_path):
+    import matplotlib.pyplot as plt
+
+    write_run(tmp_path / "run.h5")
+    frame = mg.load(tmp_path / "run.h5").frame(-1)
+    fig, ax = plt.subplots()
+    art = plot_frame(frame, ax, field="phase", phase_names=["oil", "water"])
+    fluid = frame["kind"] == 0
+    fig.canvas.draw()
+    colours = {tuple(c) for c in art.get_facecolors()}
+    assert len(colours) == len(np.unique(frame["phase"][fluid])) == 2
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["oil", "water"]
+    plt.close(fig)
 
 
 def test_cli_plot(tmp_path, capsys):

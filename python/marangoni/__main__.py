@@ -129,7 +129,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("plot", help="PNG of the last frame and of the diagnostics")
     p.add_argument("path", help="a run directory or .h5 file")
-    p.add_argument("--field", default="speed", help="colour by this field (default: speed)")
+    p.add_argument("--field", default=None, help="colour by this field (default: phase for two or more fluids, else speed)")
     p.add_argument("--out", help="directory for the PNGs (default: next to the run file)")
     p.set_defaults(func=_cmd_plot)
 

@@ -20,8 +20,12 @@ A case file holds one scene and its run options, in SI units::
     threads = 0              # 0 = all cores
     dt = 1.0e-5              # fixed time step [s] (default: automatic)
     dt_override = false      # run a fixed dt above a stability limit anyway
-    cfl = { acoustic = 0.25, viscous = 0.125, force = 0.25 }
+    cfl = { acoustic = 0.25, viscous = 0.125, force = 0.25, capillary = 0.25 }
     max_wall_s = 3600.0      # stop after this much wall time [s]
+    formulation = "paper"    # two-phase form: "paper" (eqs 5-6) or "hu_adams" (Hu & Adams 2006)
+    csf_threshold = 1.0e-4   # CSF normal threshold xi = csf_threshold / h (paper eq 15)
+    length_scale = 2.5e-4    # drop radius R [m] for the default sound speed with an interface
+                             # (default: the smallest disk radius among the regions)
 
     [domain]
     min = [0.0, 0.0]         # fluid box [m]; walls are added outside it
@@ -33,7 +37,9 @@ A case file holds one scene and its run options, in SI units::
     name = "water"
     density = 1000.0         # [kg/m^3]
     viscosity = 1.0e-3       # dynamic [Pa s]
-    sound_speed = 0.1        # [m/s] (default 10 x velocity scale)
+    sound_speed = 0.1        # [m/s] (default: 10 x velocity scale in the heaviest phase,
+                             # >= 10 sqrt(sigma / (rho R)) with an interface, and one
+                             # rho c^2 for all phases; see marangoni.Scene)
     gamma = 7.0
     background_pressure = 0.0
 
@@ -47,9 +53,13 @@ A case file holds one scene and its run options, in SI units::
     slip = "no_slip"
     velocity = [0.0, 0.0]    # tangential wall velocity [m/s]
 
+    [[interface]]            # CSF surface tension between two fluids (paper eqs 9-16)
+    fluids = ["oil", "water"]
+    tension = 0.03           # sigma [N/m]
+
 Keys of the full case format that this version does not implement yet (``conductivity``,
-``[[interface]]``, wall ``thermal``, ...) are refused with a message saying so, never
-silently ignored.
+interface ``dtension_dT``, wall ``thermal``, ...) are refused with a message saying so,
+never silently ignored.
 """
 
 from __future__ import annotations
@@ -64,7 +74,19 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .scene import DEFAULT_CFL, CFL_MAX, KERNELS, SMOOTHING, WALL_SLIP, Box, Disk, Fluid, Scene, _side_axes
+from .scene import (
+    CFL_MAX,
+    DEFAULT_CFL,
+    FORMULATIONS,
+    KERNELS,
+    SMOOTHING,
+    WALL_SLIP,
+    Box,
+    Disk,
+    Fluid,
+    Scene,
+    _side_axes,
+)
 
 __all__ = ["CaseError", "load_case", "load_case_text", "scene_to_toml", "SCHEMES"]
 
@@ -79,12 +101,16 @@ SCHEMES: dict[str, dict[str, Any]] = {
 
 #: Part of the case format (DESIGN §6) but not implemented in this version.
 RESERVED = {
-    "": {"interface": "surface tension between fluids", "buffer": "inflow/outflow buffers"},
+    "": {"buffer": "inflow/outflow buffers"},
     "fluid": {"conductivity": "heat conduction", "heat_capacity": "the energy equation"},
     "region": {},
     "wall": {"thermal": "wall thermal conditions", "contact_angle": "wetting", "temperature": "wall temperatures"},
     "simulation": {"restart": "restart"},
     "domain": {},
+    "interface": {
+        "dtension_dT": "temperature-dependent surface tension (Marangoni stress)",
+        "T_ref": "temperature-dependent surface tension (Marangoni stress)",
+    },
 }
 
 
@@ -246,12 +272,14 @@ class _Reader:
 SIMULATION_KEYS = (
     "dim", "dx", "t_end", "output_every", "scheme", "h_factor", "kernel", "smoothing", "artificial_viscosity",
     "density_diffusion", "velocity_scale", "hydrostatic", "wall_layers", "wall_slip", "threads", "dt", "dt_override", "cfl", "max_wall_s",
+    "formulation", "csf_threshold", "length_scale",
 )
 DOMAIN_KEYS = ("min", "max", "periodic", "gravity")
 FLUID_KEYS = ("name", "density", "viscosity", "sound_speed", "gamma", "background_pressure")
 REGION_KEYS = ("fluid", "shape", "velocity", "temperature")
 WALL_KEYS = ("side", "slip", "velocity")
-TOP_KEYS = ("simulation", "domain", "fluid", "region", "wall")
+INTERFACE_KEYS = ("fluids", "tension")
+TOP_KEYS = ("simulation", "domain", "fluid", "region", "wall", "interface")
 
 
 def _scene_error(path: str, line: int | None, key: str, exc: ValueError) -> CaseError:
@@ -279,7 +307,7 @@ def _parse(text: str, path: str) -> tuple[Scene, dict[str, Any]]:
     for name in ("fluid", "region"):
         if name not in data:
             raise CaseError(path, None, f"[[{name}]]", "missing: at least one is needed")
-    for name in ("fluid", "region", "wall"):
+    for name in ("fluid", "region", "wall", "interface"):
         if name in data and not (isinstance(data[name], list) and all(isinstance(x, dict) for x in data[name])):
             raise CaseError(path, rd.loc.find(name, 0, []), name, f"must be written as [[{name}]] tables")
 
@@ -340,6 +368,12 @@ def _parse(text: str, path: str) -> tuple[Scene, dict[str, Any]]:
         run["output_every"] = run["t_end"] / 50.0
     if "max_wall_s" in sim:
         run["max_wall_s"] = num("max_wall_s", lo=0.0, lo_open=True)
+    if "formulation" in sim:
+        kw["formulation"] = rd.choice(S, None, ["formulation"], sim["formulation"], list(FORMULATIONS))
+    if "csf_threshold" in sim:
+        kw["csf_threshold"] = num("csf_threshold", lo=0.0, lo_open=True)
+    if "length_scale" in sim:
+        kw["length_scale"] = num("length_scale", lo=0.0, lo_open=True)
 
     # [domain]
     dom = data["domain"]
@@ -449,6 +483,32 @@ def _parse(text: str, path: str) -> tuple[Scene, dict[str, Any]]:
         raise CaseError(path, rd.loc.find(W, 0, ["slip"]), "wall.slip",
                         "every wall must have the same slip condition in this version")
 
+    # [[interface]]
+    I = "interface"
+    for i, it in enumerate(data.get("interface", [])):
+        rd.check_keys(I, i, it, INTERFACE_KEYS)
+        for req in ("fluids", "tension"):
+            if req not in it:
+                raise CaseError(path, rd.loc.find(I, i, []), f"interface[{i}].{req}", "missing (required)")
+        pair = it["fluids"]
+        if not isinstance(pair, list) or len(pair) != 2 or not all(isinstance(x, str) for x in pair):
+            raise rd.fail(I, i, ["fluids"], f"{pair!r} must be a list of two [[fluid]] names")
+        for name in pair:
+            if name not in names:
+                raise rd.fail(I, i, ["fluids"], f"{name!r} is not a [[fluid]] name (known: {', '.join(names)})")
+        if pair[0] == pair[1]:
+            raise rd.fail(I, i, ["fluids"], f"{pair!r} must name two different fluids")
+        tension = rd.number(I, i, ["tension"], it["tension"], lo=0.0, lo_open=True)
+        try:
+            scene.add_interface(pair, tension)
+        except ValueError as exc:
+            raise _scene_error(path, rd.loc.find(I, i, ["fluids"]), f"interface[{i}]", exc) from None
+    if scene.interfaces and any(f.sound_speed is None for f in scene.fluids):
+        try:  # the default sound speed needs the capillary length
+            scene.capillary_length()
+        except ValueError as exc:
+            raise CaseError(path, rd.loc.find(S, None, []), "simulation.length_scale", str(exc).partition(": ")[2]) from None
+
     try:  # the lattice must fit the domain (periodic and walled axes)
         scene.cells_per_axis()
     except ValueError as exc:
@@ -533,6 +593,10 @@ def scene_to_toml(scene: Scene, run_options: dict[str, Any] | None = None) -> st
         sim["dt"] = d["dt"]
     sim["dt_override"] = d["dt_override"]
     sim["cfl"] = d["cfl"]
+    sim["formulation"] = d["formulation"]
+    sim["csf_threshold"] = d["csf_threshold"]
+    if d["length_scale"] is not None:
+        sim["length_scale"] = d["length_scale"]
     out = ["# written by marangoni from a Python scene", "[simulation]"]
     out += [f"{k} = {_toml_value(v)}" for k, v in sim.items()]
     out += ["", "[domain]", f"min = {_toml_value(d['domain_min'])}", f"max = {_toml_value(d['domain_max'])}",
@@ -548,4 +612,6 @@ def scene_to_toml(scene: Scene, run_options: dict[str, Any] | None = None) -> st
     for w in d["walls"]:
         out += ["", "[[wall]]", f"side = {_toml_value(w['side'])}"]
         out += [f"{k} = {_toml_value(w[k])}" for k in ("slip", "velocity") if w[k] is not None]
+    for it in d["interfaces"]:
+        out += ["", "[[interface]]", f"fluids = {_toml_value(it['fluids'])}", f"tension = {_toml_value(it['tension'])}"]
     return "\n".join(out) + "\n"

@@ -6,7 +6,9 @@ Layout of one run file (DESIGN §6)::
                                        scene (JSON), dim, n_particles, created,
                                        failed (bool), error (text)
     /steps/NNNNNN/<field>       position (N, D), velocity (N, D), density, pressure, mass,
-                                h (float64), phase (uint32), kind (uint8), ...
+                                h (float64), phase (uint32), kind (uint8), and with
+                                an interface colour, normal (N, D), curvature,
+                                surface_delta (float64)
                                 attrs: time, step, failed
     /diagnostics/<name>         1-D, one entry per written step: step, time, dt,
                                 kinetic_energy, max_speed, density_variation,
@@ -43,6 +45,10 @@ FIELD_DTYPES: dict[str, Any] = {
     "mass": np.float64,
     "h": np.float64,
     "temperature": np.float64,
+    "colour": np.float64,
+    "normal": np.float64,
+    "curvature": np.float64,
+    "surface_delta": np.float64,
     "phase": np.uint32,
     "kind": np.uint8,
 }

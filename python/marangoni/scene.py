@@ -31,17 +31,24 @@ import numpy as np
 if TYPE_CHECKING:  # pragma: no cover
     from .simulation import Simulation
 
-__all__ = ["Fluid", "Box", "Disk", "Wall", "Region", "Scene", "KERNELS", "SMOOTHING", "WALL_SLIP"]
+__all__ = ["Fluid", "Box", "Disk", "Wall", "Region", "Interface", "Scene", "KERNELS", "SMOOTHING", "WALL_SLIP", "FORMULATIONS"]
 
 KERNELS = ("cubic_spline", "wendland_c2")
 SMOOTHING = ("fixed", "grad_h")
 WALL_SLIP = ("no_slip", "free_slip")
+#: Multiphase momentum/density formulation: the paper's eqs 5-6 (continuity density) or
+#: Hu & Adams (2006) (number-density summation, interface-sharp pressure and viscous terms).
+FORMULATIONS = ("paper", "hu_adams")
+#: Default CSF threshold: xi = csf_threshold / h (paper eq 15, 0.0001/h as printed).
+DEFAULT_CSF_THRESHOLD = 1.0e-4
 #: Kernel support radius in units of h (both kernels have support 2h).
 KERNEL_SUPPORT = {"cubic_spline": 2.0, "wendland_c2": 2.0}
 #: Default safety factors of the time-step limits (DESIGN §5).
-DEFAULT_CFL = {"acoustic": 0.25, "viscous": 0.125, "force": 0.25}
+#: The capillary one, dt <= C sqrt(rho_min h^3 / (2 pi sigma_max)), is used only by scenes
+#: with an interface (Morris 2000; Brackbill et al. 1992).
+DEFAULT_CFL = {"acoustic": 0.25, "viscous": 0.125, "force": 0.25, "capillary": 0.25}
 #: Upper bounds of the safety factors (the engine's allowed range).
-CFL_MAX = {"acoustic": 1.0, "viscous": 0.5, "force": 1.0}
+CFL_MAX = {"acoustic": 1.0, "viscous": 0.5, "force": 1.0, "capillary": 1.0}
 #: A periodic axis must be at least this many kernel supports long (the cell list's need).
 PERIODIC_MIN_SUPPORTS = 3
 #: Refuse scenes larger than this: almost always a unit mistake in dx or the domain.
@@ -109,7 +116,9 @@ class Fluid:
     name: unique name, used by regions and in messages.
     density: reference density rho0 [kg/m^3].
     viscosity: *dynamic* viscosity mu [Pa s] (water: 1.0e-3, not the kinematic 1.0e-6).
-    sound_speed: artificial sound speed c0 [m/s]; ``None`` = 10 x the scene's velocity scale.
+    sound_speed: artificial sound speed c0 [m/s]; ``None`` = the scene's default: 10 x the
+        velocity scale for the heaviest phase, raised for the capillary pressure scale when the
+        scene has an interface, and a common rho0 c0^2 for all phases (see :class:`Scene`).
     gamma: Tait exponent (7 for water-like liquids), in [1, 10].
     background_pressure: constant added to the Tait pressure [Pa].
     """
@@ -212,6 +221,17 @@ class Region:
     temperature: ScalarLike = None
 
 
+@dataclass
+class Interface:
+    """Surface tension ``tension`` sigma [N/m] between two fluids (by name).
+
+    The engine applies the CSF force of the paper (eqs 9-16) on the pair's interface.
+    """
+
+    fluids: tuple[str, str]
+    tension: float
+
+
 # --------------------------------------------------------------------------------------
 # Scene
 # --------------------------------------------------------------------------------------
@@ -253,8 +273,26 @@ class Scene:
         a stability limit anyway.
     threads: worker threads (0 = all cores).
     velocity_scale: typical flow speed [m/s], used for default sound speeds.
-    cfl: overrides of the time-step safety factors ``{"acoustic", "viscous", "force"}``.
+    cfl: overrides of the time-step safety factors ``{"acoustic", "viscous", "force",
+        "capillary"}``.
     hydrostatic: start from the hydrostatic density instead of rho0.
+    formulation: ``"paper"`` (eqs 5-6: continuity density; the default) or ``"hu_adams"``
+        (Hu & Adams 2006: number-density summation, interface-sharp pressure and viscous
+        terms).
+    csf_threshold: the CSF normal threshold, xi = csf_threshold / h (paper eq 15).
+    length_scale: capillary length R [m] for the default sound speed of scenes with an
+        interface (default: the smallest Disk radius among the regions).
+
+    Default sound speeds (fluids without ``sound_speed``)
+        Every phase gets the same stiffness K = rho0_k c_k^2 (Tait B = K / gamma, a common
+        reference pressure: Colagrossi & Landrini 2003, Hu & Adams 2006), so pressure is
+        continuous where the phases meet at their reference density.  K is the smallest
+        stiffness that keeps the density variation near 1 % (Morris, Fox & Zhu 1997) in
+        every phase: ``c_heavy = 10 U`` in the heaviest phase (U the velocity scale) and,
+        with an interface, ``rho0_k c_k^2 >= 100 sigma_max / R`` in every phase, i.e.
+        ``c_k >= 10 sqrt(sigma / (rho0_k R))``.  The heaviest phase thus gets
+        ``c = 10 max(U, sqrt(sigma / (rho_heavy R)))`` and a phase n times lighter a sound
+        speed sqrt(n) times larger.  See :meth:`resolved_fluids`.
     """
 
     def __init__(
@@ -278,6 +316,9 @@ class Scene:
         velocity_scale: float | None = None,
         cfl: Mapping[str, float] | None = None,
         hydrostatic: bool = False,
+        formulation: str = "paper",
+        csf_threshold: float = DEFAULT_CSF_THRESHOLD,
+        length_scale: float | None = None,
     ) -> None:
         if dim not in (2, 3) or isinstance(dim, bool):
             raise _err("dim", dim, "2 or 3")
@@ -332,9 +373,15 @@ class Scene:
                 raise _err(f"cfl.{key}", value, f"in (0, {CFL_MAX[key]}]")
             self.cfl[key] = v
         self.hydrostatic = bool(hydrostatic)
+        if formulation not in FORMULATIONS:
+            raise _err("formulation", formulation, f"one of {', '.join(FORMULATIONS)}")
+        self.formulation = formulation
+        self.csf_threshold = _positive("csf_threshold", csf_threshold)
+        self.length_scale = None if length_scale is None else _positive("length_scale", length_scale)
         self.fluids: list[Fluid] = []
         self.regions: list[Region] = []
         self.walls: list[Wall] = []
+        self.interfaces: list[Interface] = []
         #: Source text stored in the output's /meta (set by the case-file loader).
         self.case_text: str | None = None
         self.case_path: str | None = None
@@ -455,6 +502,29 @@ class Scene:
             wall.velocity = v
         self.walls.append(wall)
         return wall
+
+    def add_interface(self, fluids: Sequence[Fluid | str], tension: float) -> Interface:
+        """Surface tension ``tension`` sigma [N/m] between two fluids (names or Fluids).
+
+        Each pair of fluids takes at most one interface; the fluids must be added first.
+        """
+        label = f"interface[{len(self.interfaces)}]"
+        if isinstance(fluids, (str, Fluid)) or not isinstance(fluids, Sequence) or len(fluids) != 2:
+            raise _err(f"{label}.fluids", fluids, "a pair of fluid names, e.g. (\"oil\", \"water\")")
+        names = tuple(f.name if isinstance(f, Fluid) else f for f in fluids)
+        known = [f.name for f in self.fluids]
+        for k, name in enumerate(names):
+            if not isinstance(name, str) or name not in known:
+                raise _err(f"{label}.fluids[{k}]", name, f"the name of a fluid added with add_fluid ({', '.join(known) or 'none defined yet'})")
+        if names[0] == names[1]:
+            raise _err(f"{label}.fluids", list(names), "two different fluids")
+        sigma = _positive(f"{label}.tension", tension)
+        for k, other in enumerate(self.interfaces):
+            if set(other.fluids) == set(names):
+                raise _err(f"{label}.fluids", list(names), f"a pair without an interface yet (interface[{k}] joins them)")
+        interface = Interface((names[0], names[1]), sigma)
+        self.interfaces.append(interface)
+        return interface
 
     # ---- derived quantities ------------------------------------------------------------
 
@@ -624,24 +694,58 @@ class Scene:
             scale = max(scale, math.sqrt(gmag * depth))
         return scale
 
+    def capillary_length(self) -> float:
+        """R of the capillary pressure scale sigma / R: ``length_scale``, else the smallest
+        Disk radius among the regions (ValueError when neither exists)."""
+        if self.length_scale is not None:
+            return self.length_scale
+        radii = [float(r.shape.radius) for r in self.regions if isinstance(r.shape, Disk)]
+        if not radii:
+            raise _err(
+                "length_scale",
+                None,
+                "given for a scene with an interface and no Disk region: Scene(length_scale=R) with R "
+                "the drop radius [m] (it sets the capillary pressure sigma/R behind the default sound speed)",
+            )
+        return min(radii)
+
+    def stiffness(self, lat: _Lattice | None = None) -> float:
+        """Common rho0 c0^2 [Pa] of the fluids with a default sound speed (see the class
+        docstring): max(rho_heavy (10 U)^2, 100 sigma_max / R)."""
+        lat = lat if lat is not None else self._lattice()
+        scale = self._velocity_scale(lat)
+        heavy = max(f.density for f in self.fluids)
+        k = heavy * (SOUND_SPEED_FACTOR * scale) ** 2
+        if self.interfaces:
+            sigma = max(i.tension for i in self.interfaces)
+            k = max(k, SOUND_SPEED_FACTOR**2 * sigma / self.capillary_length())
+        return k
+
     def resolved_fluids(self, lat: _Lattice | None = None) -> list[Fluid]:
-        """The fluids with every default (sound speed) filled in."""
+        """The fluids with every default (sound speed) filled in.
+
+        A fluid without ``sound_speed`` gets ``c_k = sqrt(K / rho0_k)`` with the common
+        stiffness K of :meth:`stiffness`, so all such phases share rho0 c0^2 (and the Tait B
+        when their gammas agree): the heaviest phase gets ``10 x`` the velocity scale (or
+        ``10 sqrt(sigma / (rho_heavy R))`` with an interface), lighter ones more.
+        """
         lat = lat if lat is not None else self._lattice()
         out = []
-        scale = None
+        stiffness = None
         for f in self.fluids:
             c = f.sound_speed
             if c is None:
-                if scale is None:
-                    scale = self._velocity_scale(lat)
-                if scale <= 0.0:
+                if stiffness is None:
+                    stiffness = self.stiffness(lat)
+                if stiffness <= 0.0:
                     raise _err(
                         f"fluid '{f.name}': sound_speed",
                         None,
                         "given, or derivable: pass Scene(velocity_scale=U) with U a typical flow speed "
-                        "[m/s], give a region velocity, or add gravity (sound speed = 10 x velocity scale)",
+                        "[m/s], give a region velocity, add gravity, or add an interface "
+                        "(sound speed = 10 x velocity scale)",
                     )
-                c = SOUND_SPEED_FACTOR * scale
+                c = math.sqrt(stiffness / f.density)
             out.append(Fluid(f.name, f.density, f.viscosity, c, f.gamma, f.background_pressure))
         return out
 
@@ -699,7 +803,7 @@ class Scene:
         """The engine configuration dictionary (``marangoni._core.Simulation(config, ...)``)."""
         fluids = fluids if fluids is not None else self.resolved_fluids()
         dmin, dmax = self.core_domain()
-        return {
+        config: dict[str, Any] = {
             "dim": self.dim,
             "domain": {"min": dmin.tolist(), "max": dmax.tolist(), "periodic": list(self.periodic)},
             "kernel": self.kernel,
@@ -724,6 +828,19 @@ class Scene:
             "dt_override": self.dt_override,
             "threads": self.threads,
         }
+        # Two-phase keys go to the engine only when they matter, so single-phase scenes keep
+        # the configuration of engines without surface tension.
+        if not self.interfaces:
+            config["cfl"].pop("capillary", None)
+        if self.formulation != "paper" or self.interfaces:
+            config["formulation"] = self.formulation
+        if self.interfaces:
+            index = {f.name: k for k, f in enumerate(fluids)}
+            config["interfaces"] = [
+                {"fluids": [index[i.fluids[0]], index[i.fluids[1]]], "tension": i.tension} for i in self.interfaces
+            ]
+            config["csf_threshold"] = self.csf_threshold
+        return config
 
     def particles(self) -> dict[str, np.ndarray]:
         """The engine's particle arrays (fluid particles first, then walls)."""
@@ -785,12 +902,16 @@ class Scene:
             "velocity_scale": self.velocity_scale,
             "cfl": dict(self.cfl),
             "hydrostatic": self.hydrostatic,
+            "formulation": self.formulation,
+            "csf_threshold": self.csf_threshold,
+            "length_scale": self.length_scale,
             "fluids": [vars(f).copy() for f in self.fluids],
             "regions": [
                 {"fluid": r.fluid, "shape": shape(r.shape), "velocity": vec(r.velocity), "temperature": vec(r.temperature)}
                 for r in self.regions
             ],
             "walls": [{"side": w.side, "velocity": vec(w.velocity), "slip": w.slip} for w in self.walls],
+            "interfaces": [{"fluids": list(i.fluids), "tension": i.tension} for i in self.interfaces],
         }
 
     def __repr__(self) -> str:
@@ -798,7 +919,7 @@ class Scene:
         return (
             f"Scene(dim={self.dim}, dx={self.dx:.4g}, domain={self.domain_min.tolist()}..{self.domain_max.tolist()}, "
             f"cells={n.tolist()}, fluids={[f.name for f in self.fluids]}, regions={len(self.regions)}, "
-            f"walls={[w.side for w in self.walls]})"
+            f"walls={[w.side for w in self.walls]}, interfaces={[i.fluids for i in self.interfaces]})"
         )
 
     def build(self) -> "Simulation":

@@ -29,6 +29,9 @@ CHUNK_WALL_S = 0.5
 #: Seconds between progress lines when stderr is not a terminal.
 LOG_EVERY_S = 5.0
 SNAPSHOT_FIELDS = ("position", "velocity", "density", "pressure", "mass", "h", "phase", "kind")
+#: Surface-tension fields (colour c, colour gradient n of eq 14, curvature kappa of eq 16,
+#: delta = |n|): written when the engine provides them and the scene has an interface.
+INTERFACE_FIELDS = ("colour", "normal", "curvature", "surface_delta")
 
 
 def core_module() -> Any:
@@ -198,6 +201,36 @@ class Simulation:
             raise AttributeError("temperature: this engine build has no temperature field")
         return self._core.temperature
 
+    def _interface_field(self, name: str) -> np.ndarray:
+        if not hasattr(self._core, name):
+            raise AttributeError(f"{name}: this engine build has no surface-tension fields")
+        return getattr(self._core, name)
+
+    @property
+    def colour(self) -> np.ndarray:
+        """(N,) smoothed colour function c (paper eqs 11-12; 1 in the drop phase)."""
+        return self._interface_field("colour")
+
+    @property
+    def normal(self) -> np.ndarray:
+        """(N, D) unnormalised interface normal n = grad c (paper eq 14)."""
+        return self._interface_field("normal")
+
+    @property
+    def curvature(self) -> np.ndarray:
+        """(N,) interface curvature kappa (paper eq 16; positive for a drop) [1/m]."""
+        return self._interface_field("curvature")
+
+    @property
+    def surface_delta(self) -> np.ndarray:
+        """(N,) surface delta |n| of the CSF force (paper eqs 9-10) [1/m]."""
+        return self._interface_field("surface_delta")
+
+    @property
+    def has_interface_fields(self) -> bool:
+        """Whether the snapshots hold colour, normal, curvature and surface_delta."""
+        return bool(self.config.get("interfaces")) and all(hasattr(self._core, n) for n in INTERFACE_FIELDS)
+
     @property
     def time(self) -> float:
         """Simulated time [s]."""
@@ -240,6 +273,9 @@ class Simulation:
         fields = {name: getattr(self._core, name) for name in SNAPSHOT_FIELDS}
         if hasattr(self._core, "temperature"):
             fields["temperature"] = self._core.temperature
+        if self.has_interface_fields:
+            for name in INTERFACE_FIELDS:
+                fields[name] = getattr(self._core, name)
         return fields
 
     def __repr__(self) -> str:

@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["plot_frame", "plot_diagnostics", "save_frame", "save_diagnostics", "plot_outputs", "frame_dx"]
+__all__ = ["PHASE_COLOURS", "fluid_phases", "plot_frame", "plot_diagnostics", "save_frame", "save_diagnostics", "plot_outputs", "frame_dx"]
 
 _LABELS = {
     "speed": "|v| [m/s]",
@@ -48,6 +48,18 @@ def _values(frame: Mapping[str, np.ndarray], field: str) -> np.ndarray:
     return v.astype(float)
 
 
+#: Colours of the fluid phases (phase 0 first) when plotting by phase.
+PHASE_COLOURS = ("#9ecae1", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#bcbd22")
+
+
+def fluid_phases(frame: Mapping[str, np.ndarray]) -> np.ndarray:
+    """The distinct phase indices of the fluid particles of a frame."""
+    kind = np.asarray(frame.get("kind", np.zeros(len(frame["position"]), np.uint8)))
+    if "phase" not in frame:
+        return np.zeros(1, dtype=np.int64)
+    return np.unique(np.asarray(frame["phase"])[kind == 0])
+
+
 def plot_frame(
     frame: Mapping[str, np.ndarray],
     ax: Any = None,
@@ -56,10 +68,13 @@ def plot_frame(
     show_walls: bool = True,
     cmap: str = "viridis",
     colorbar: bool = True,
+    phase_names: list[str] | None = None,
 ) -> Any:
     """Scatter the particles of one snapshot coloured by ``field``; returns the artist.
 
     ``field`` is ``"speed"`` (|v|) or any stored field (vectors are shown as magnitude).
+    ``"phase"`` uses one flat colour per fluid phase (:data:`PHASE_COLOURS`) with a legend
+    naming the fluids (``phase_names``, indexed by phase) instead of a colour bar.
     Marker size follows the particle spacing ``dx`` (estimated from mass and density when
     not given), aspect ratio is equal, walls are grey.  3D frames show the particles
     within one dx of the mid-plane of the second axis (an x-z slice).
@@ -90,10 +105,25 @@ def plot_frame(
     artists = []
     if show_walls and np.any(walls):
         artists.append(ax.scatter(xy[walls, 0], xy[walls, 1], c="0.6", marker="s", linewidths=0))
-    art = ax.scatter(xy[fluid, 0], xy[fluid, 1], c=values[fluid], cmap=cmap, marker="o", linewidths=0)
-    artists.append(art)
-    if colorbar:
-        fig.colorbar(art, ax=ax, label=_LABELS.get(field, field), shrink=0.85)
+    if field == "phase":
+        from matplotlib.colors import BoundaryNorm, ListedColormap
+        from matplotlib.patches import Patch
+
+        n_col = max(int(np.max(values[fluid], initial=0)) + 1, 1)
+        colours = [PHASE_COLOURS[k % len(PHASE_COLOURS)] for k in range(n_col)]
+        art = ax.scatter(xy[fluid, 0], xy[fluid, 1], c=values[fluid], cmap=ListedColormap(colours),
+                         norm=BoundaryNorm(np.arange(n_col + 1) - 0.5, n_col), marker="o", linewidths=0)
+        artists.append(art)
+        if colorbar:
+            present = sorted(int(k) for k in np.unique(values[fluid]))
+            names = phase_names or []
+            handles = [Patch(color=colours[k], label=names[k] if k < len(names) else f"phase {k}") for k in present]
+            ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, frameon=False)
+    else:
+        art = ax.scatter(xy[fluid, 0], xy[fluid, 1], c=values[fluid], cmap=cmap, marker="o", linewidths=0)
+        artists.append(art)
+        if colorbar:
+            fig.colorbar(art, ax=ax, label=_LABELS.get(field, field), shrink=0.85)
     # marker area in points^2 so that markers roughly tile the lattice (after the colourbar
     # has taken its share of the figure)
     bbox = ax.get_window_extent().transformed(fig.dpi_scale_trans.inverted())
@@ -142,10 +172,11 @@ def plot_diagnostics(run: Any, fig: Any = None) -> Any:
     return fig
 
 
-def save_frame(frame: Mapping[str, np.ndarray], path: str | os.PathLike, field: str = "speed", dx: float | None = None) -> Path:
+def save_frame(frame: Mapping[str, np.ndarray], path: str | os.PathLike, field: str = "speed", dx: float | None = None,
+               phase_names: list[str] | None = None) -> Path:
     """Write a PNG of one snapshot."""
     fig, ax = plt.subplots(figsize=(7, 5))
-    plot_frame(frame, ax, field=field, dx=dx)
+    plot_frame(frame, ax, field=field, dx=dx, phase_names=phase_names)
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
@@ -160,11 +191,13 @@ def save_diagnostics(run: Any, path: str | os.PathLike) -> Path:
     return Path(path)
 
 
-def plot_outputs(path: str | os.PathLike, field: str = "speed", out_dir: str | os.PathLike | None = None) -> list[Path]:
+def plot_outputs(path: str | os.PathLike, field: str | None = None, out_dir: str | os.PathLike | None = None) -> list[Path]:
     """PNGs of a run's last frame and diagnostics: ``<run>.png`` and ``<run>_diagnostics.png``.
 
-    ``path`` is a run file or a directory holding one; the PNGs go next to the run file
-    unless ``out_dir`` is given.
+    ``field`` colours ``<run>.png``; by default it is ``"phase"`` when the fluid holds more
+    than one phase (a speed plot ``<run>_speed.png`` is then written too) and ``"speed"``
+    otherwise.  ``path`` is a run file or a directory holding one; the PNGs go next to the
+    run file unless ``out_dir`` is given.
     """
     from ..io import load
 
@@ -177,6 +210,14 @@ def plot_outputs(path: str | os.PathLike, field: str = "speed", out_dir: str | o
         scene = run.meta.get("scene")
         if isinstance(scene, dict) and scene.get("dx"):
             dx = float(scene["dx"])
-        written.append(save_frame(run.frame(-1), target / f"{run.path.stem}.png", field=field, dx=dx))
+        frame = run.frame(-1)
+        options = run.meta.get("options")
+        names = [f.get("name", "") for f in options.get("fluids", [])] if isinstance(options, dict) else None
+        auto = field is None
+        if auto:
+            field = "phase" if len(fluid_phases(frame)) > 1 else "speed"
+        written.append(save_frame(frame, target / f"{run.path.stem}.png", field=field, dx=dx, phase_names=names))
+        if auto and field == "phase":
+            written.append(save_frame(frame, target / f"{run.path.stem}_speed.png", field="speed", dx=dx))
     written.append(save_diagnostics(run, target / f"{run.path.stem}_diagnostics.png"))
     return written
