@@ -108,6 +108,21 @@ def machine_state() -> dict[str, Any]:
     return {"nproc": os.cpu_count(), "usable_cpus": usable, "loadavg": load, "cpu_model": _cpu_model()}
 
 
+def _system_busy_s() -> float | None:
+    """CPU-seconds all processes have been busy since boot (/proc/stat), or None."""
+    try:
+        with open("/proc/stat", encoding="ascii") as f:
+            fields = [int(v) for v in f.readline().split()[1:]]
+    except (OSError, ValueError):
+        return None
+    idle = fields[3] + (fields[4] if len(fields) > 4 else 0)  # idle + iowait
+    return (sum(fields[:8]) - idle) / os.sysconf("SC_CLK_TCK")
+
+
+def _own_cpu_s() -> float:
+    return time.process_time()  # user + system time of all threads of this process
+
+
 # --------------------------------------------------------------------------------------
 # Running
 # --------------------------------------------------------------------------------------
@@ -131,17 +146,34 @@ def run_one(name: str, particles: int, threads: int, steps: int | None, warmup: 
     core = sim.core
     n = int(core.n_particles)
     machine = machine_state()
-    # Warm-up: first rates, first re-sort, page faults, rayon workers spun up.
+    # Warm-up: first rates, first re-sort, page faults, rayon workers spun up. The first step
+    # also computes the initial rates, so only the later ones estimate the cost of a step.
+    core.step(1)
     t0 = time.perf_counter()
-    core.step(max(1, warmup))
-    per_step = (time.perf_counter() - t0) / max(1, warmup)
-    if steps is None:
-        steps = max(5, math.ceil(MIN_WALL_S / max(per_step, 1e-6)))
+    core.step(max(1, warmup - 1))
+    per_step = (time.perf_counter() - t0) / max(1, warmup - 1)
     before = _timings(core)
+    busy0, own0 = _system_busy_s(), _own_cpu_s()
     t0 = time.perf_counter()
-    core.step(steps)
-    wall = time.perf_counter() - t0
+    if steps is not None:
+        core.step(steps)
+        wall = time.perf_counter() - t0
+    else:
+        # Step in chunks until MIN_WALL_S has passed: the estimate is rough on a busy machine.
+        steps, wall = 0, 0.0
+        while wall < MIN_WALL_S:
+            chunk = max(1, math.ceil(1.1 * (MIN_WALL_S - wall) / max(per_step, 1e-6)))
+            core.step(chunk)
+            steps += chunk
+            wall = time.perf_counter() - t0
+            per_step = wall / steps
     after = _timings(core)
+    own = (_own_cpu_s() - own0) / wall
+    busy1 = _system_busy_s()
+    # Cores kept busy by everything else during the timed window: on a 2-core box anything
+    # near 1 means the second thread had no core of its own.
+    machine["other_cpu_load"] = None if busy0 is None or busy1 is None else round(max(0.0, (busy1 - busy0) / wall - own), 2)
+    machine["own_cpu_load"] = round(own, 2)
     stages = {k: 1e3 * (after[k] - before[k]) / steps for k in STAGES}
     ms = 1e3 * wall / steps
     stages["other"] = max(0.0, ms - sum(stages.values()))
@@ -162,15 +194,26 @@ def run_one(name: str, particles: int, threads: int, steps: int | None, warmup: 
     }
 
 
-def run(cases: Sequence[str], particles: int, threads: Sequence[int], steps: int | None, warmup: int, log: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
-    """All rows: every case at every thread count, with speed-ups against 1 thread."""
+def run(cases: Sequence[str], particles: int, threads: Sequence[int], steps: int | None, warmup: int, log: Callable[[str], None] | None = None, repeat: int = 1) -> list[dict[str, Any]]:
+    """All rows: every case at every thread count, with speed-ups against 1 thread.
+
+    With ``repeat`` > 1 each configuration runs that many times, interleaved over the thread
+    counts, and the fastest run is kept (on a shared machine the others measure the
+    neighbours); ``ms_per_step_runs`` lists them all."""
     rows: list[dict[str, Any]] = []
     for name in cases:
+        runs: dict[int, list[dict[str, Any]]] = {t: [] for t in threads}
+        for k in range(repeat):
+            for t in threads:
+                if log:
+                    log(f"bench: {name}, {particles} particles, {t} thread(s), run {k + 1}/{repeat} ...")
+                runs[t].append(run_one(name, particles, t, steps, warmup))
         case_rows = []
         for t in threads:
-            if log:
-                log(f"bench: {name}, {particles} particles, {t} thread(s) ...")
-            case_rows.append(run_one(name, particles, t, steps, warmup))
+            best = min(runs[t], key=lambda r: r["ms_per_step"])
+            best["repeats"] = repeat
+            best["ms_per_step_runs"] = [r["ms_per_step"] for r in runs[t]]
+            case_rows.append(best)
         base = next((r for r in case_rows if r["threads"] == 1), None)
         for r in case_rows:
             if base is not None:
@@ -181,7 +224,7 @@ def run(cases: Sequence[str], particles: int, threads: Sequence[int], steps: int
 
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
     """A fixed-width table of the rows, then the machine state."""
-    head = ("case", "thr", "particles", "steps", "wall s", "ms/step", "M p-steps/s", "speedup", "nbrs ms", "rates ms", "integ ms", "other ms", "pairs/p")
+    head = ("case", "thr", "particles", "steps", "wall s", "ms/step", "M p-steps/s", "speedup", "nbrs ms", "rates ms", "integ ms", "other ms", "pairs/p", "others' load")
     lines = [head]
     for r in rows:
         s = r["stages_ms_per_step"]
@@ -200,16 +243,22 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
                 f"{s['integrate']:.2f}",
                 f"{s['other']:.2f}",
                 "-" if r["pairs_per_particle"] is None else f"{r['pairs_per_particle']:.1f}",
+                "-" if r["machine"].get("other_cpu_load") is None else f"{r['machine']['other_cpu_load']:.2f}",
             )
         )
     widths = [max(len(row[k]) for row in lines) for k in range(len(head))]
     out = ["  ".join(c.rjust(w) if k else c.ljust(w) for k, (c, w) in enumerate(zip(row, widths))) for row in lines]
     if rows:
         m = rows[0]["machine"]
-        loads = ", ".join(f"{r['threads']}t: {r['machine']['loadavg']}" for r in rows)
         out.append("")
-        out.append(f"machine: {m['cpu_model']}, {m['nproc']} CPUs ({m['usable_cpus']} usable); load average at run start: {loads}")
-        out.append("pairs/p = directed real pairs (r < 2h) per particle; speedup = vs 1 thread, same case")
+        out.append(
+            f"machine: {m['cpu_model']}, {m['nproc']} CPUs ({m['usable_cpus']} usable); "
+            f"load average (1/5/15 min) {m['loadavg']} at the first run, {rows[-1]['machine']['loadavg']} at the last"
+        )
+        out.append(
+            "pairs/p = directed real pairs (r < 2h) per particle; speedup = vs 1 thread, same case; "
+            "others' load = cores busy with other processes during the timed window"
+        )
     return "\n".join(out)
 
 
@@ -239,6 +288,7 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument("--particles", type=_positive_int, default=40000, help="particles per case (default 40000)")
     p.add_argument("--steps", type=_positive_int, default=None, help=f"timed steps per run (default: enough for >= {MIN_WALL_S:g} s)")
     p.add_argument("--threads", type=_thread_list, default=[1, 2], help="comma-separated thread counts (default 1,2)")
+    p.add_argument("--repeat", type=_positive_int, default=1, help="runs per configuration; the fastest is reported (default 1)")
     p.add_argument("--warmup", type=int, default=3, help="untimed steps before timing (default 3)")
     p.add_argument("--case", default="single-phase", help=f"comma-separated cases or 'all' (known: {', '.join(CASES)})")
     return p
@@ -263,7 +313,7 @@ def main(argv: Sequence[str] | argparse.Namespace | None = None) -> int:
         print(f"marangoni bench: unknown case {', '.join(unknown) or repr(args.case)}; known: {', '.join(CASES)}, all", file=sys.stderr)
         return 2
     log = (lambda s: print(s, file=sys.stderr, flush=True)) if not args.json else None
-    rows = run(names, args.particles, args.threads, args.steps, max(1, args.warmup), log)
+    rows = run(names, args.particles, args.threads, args.steps, max(1, args.warmup), log, args.repeat)
     if args.json:
         print(json.dumps(rows, indent=2))
     else:

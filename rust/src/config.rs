@@ -30,6 +30,27 @@ pub enum WallSlip {
     FreeSlip,
 }
 
+/// Which discrete multiphase equations the fluid passes use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Formulation {
+    /// The paper's: continuity density (eq 5) and the momentum equation eq 6 with masses.
+    Paper,
+    /// Hu & Adams (2006): density from the particle number density, inter-particle averaged
+    /// pressure and harmonic-mean viscosity; sharp across density and viscosity jumps.
+    HuAdams2006,
+}
+
+/// A fluid–fluid interface with its surface tension.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interface {
+    /// Index of the first fluid.
+    pub a: u32,
+    /// Index of the second fluid; its particles carry colour 1.
+    pub b: u32,
+    /// Surface tension σ [N/m].
+    pub sigma: Real,
+}
+
 /// Material constants of one fluid phase.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FluidProps {
@@ -65,11 +86,13 @@ pub struct Cfl {
     pub viscous: Real,
     /// dt ≤ C sqrt(h / |a|max).
     pub force: Real,
+    /// dt ≤ C sqrt(ρ_min h³ / (2π σ_max)) (Brackbill et al. 1992; Morris 2000).
+    pub capillary: Real,
 }
 
 impl Default for Cfl {
     fn default() -> Self {
-        Cfl { acoustic: 0.25, viscous: 0.125, force: 0.25 }
+        Cfl { acoustic: 0.25, viscous: 0.125, force: 0.25, capillary: 0.25 }
     }
 }
 
@@ -86,6 +109,16 @@ pub struct Config<const D: usize> {
     pub gravity: VecD<D>,
     /// Fluid phases; a particle's `phase` indexes this list.
     pub fluids: Vec<FluidProps>,
+    /// Multiphase formulation.
+    pub formulation: Formulation,
+    /// Fluid–fluid interfaces with surface tension (CSF); at most one in this version.
+    pub interfaces: Vec<Interface>,
+    /// ξ h of the normal threshold of paper eq 15 (ξ = csf_threshold / h; paper: 1e-4).
+    pub csf_threshold: Real,
+    /// Divide the CSF force by the mean density of the two phases instead of the particle's
+    /// own (Brackbill et al. 1992, density-scaled δ): keeps light-phase accelerations bounded
+    /// at large density ratios; identical at ratio 1.
+    pub csf_density_scaled: bool,
     /// Artificial viscosity (α = β = 0 switches it off).
     pub artificial_viscosity: ArtificialViscosity,
     /// Wall velocity condition.
@@ -124,6 +157,10 @@ impl<const D: usize> Config<D> {
             smoothing: SmoothingMode::Fixed,
             gravity: VecD::<D>::zeros(),
             fluids,
+            formulation: Formulation::Paper,
+            interfaces: Vec::new(),
+            csf_threshold: 1e-4,
+            csf_density_scaled: true,
             artificial_viscosity: ArtificialViscosity { alpha: 0.0, beta: 0.0 },
             wall_slip: WallSlip::NoSlip,
             cfl: Cfl::default(),
@@ -166,10 +203,25 @@ impl<const D: usize> Config<D> {
         if !(av.beta.is_finite() && (0.0..=10.0).contains(&av.beta)) {
             return Err(SphError::config("artificial_viscosity.beta", av.beta, "a number in [0, 10]"));
         }
-        for (name, v, hi) in [("cfl.acoustic", self.cfl.acoustic, 1.0), ("cfl.viscous", self.cfl.viscous, 0.5), ("cfl.force", self.cfl.force, 1.0)] {
+        for (name, v, hi) in [("cfl.acoustic", self.cfl.acoustic, 1.0), ("cfl.viscous", self.cfl.viscous, 0.5), ("cfl.force", self.cfl.force, 1.0), ("cfl.capillary", self.cfl.capillary, 1.0)] {
             if !(v.is_finite() && v > 0.0 && v <= hi) {
                 return Err(SphError::config(name, v, format!("a number in (0, {hi}]")));
             }
+        }
+        if self.interfaces.len() > 1 {
+            return Err(SphError::config("interfaces", format!("{} interfaces", self.interfaces.len()), "at most one interface in this version"));
+        }
+        for (k, it) in self.interfaces.iter().enumerate() {
+            let n = self.fluids.len() as u32;
+            if it.a >= n || it.b >= n || it.a == it.b {
+                return Err(SphError::config(format!("interfaces[{k}].fluids"), format!("[{}, {}]", it.a, it.b), format!("two distinct fluid indices in [0, {n})")));
+            }
+            if !(it.sigma.is_finite() && it.sigma > 0.0) {
+                return Err(SphError::config(format!("interfaces[{k}].tension"), it.sigma, "a finite surface tension > 0 [N/m]"));
+            }
+        }
+        if !(self.csf_threshold.is_finite() && self.csf_threshold >= 0.0 && self.csf_threshold < 1.0) {
+            return Err(SphError::config("csf_threshold", self.csf_threshold, "a number in [0, 1) (ξ h of paper eq 15; paper: 1e-4)"));
         }
         if let Some(dt) = self.dt_fixed {
             finite_pos("dt", dt)?;

@@ -93,6 +93,12 @@ particle_fields! {
     f_gradh: Real = 1.0,
     /// Wall ghost velocity used by the viscous term (Adami et al. 2012).
     v_ghost: VecD<D> = VecD::<D>::zeros(),
+    /// Smoothed colour c̄ (paper eq 12).
+    colour: Real = 0.0,
+    /// Colour gradient n = ∇c̄ (paper eq 14); |n| is the surface delta.
+    normal: VecD<D> = VecD::<D>::zeros(),
+    /// Interface curvature κ = −∇·n̂ (paper eq 16).
+    curvature: Real = 0.0,
 }
 
 impl<const D: usize> Particles<D> {

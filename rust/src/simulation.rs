@@ -1,6 +1,6 @@
 //! The simulation: owns the state, the neighbour structures and the thread pool.
 use crate::boundary::extrapolate_walls;
-use crate::config::{Config, KernelKind, SmoothingMode};
+use crate::config::{Config, Formulation, KernelKind, SmoothingMode};
 use crate::dim::{Dim, DimOps};
 use crate::eos::Tait;
 use crate::error::{Result, SphError};
@@ -10,6 +10,8 @@ use crate::neighbors::{CellList, NeighborList};
 use crate::particles::{Kind, Particles};
 use crate::physics::continuity::density_rate;
 use crate::physics::momentum::acceleration;
+use crate::physics::multiphase::{acceleration_hu_adams, number_density};
+use crate::physics::surface_tension::{add_csf_acceleration, colour_gradient, curvature, smoothed_colour};
 use crate::physics::{Ctx, MIN_ROWS};
 use crate::timestep::{self, Limits};
 use crate::{Real, VecD};
@@ -37,8 +39,10 @@ pub struct Diagnostics {
 pub struct Timings {
     /// Cell list, re-sort and CSR neighbour list.
     pub neighbors: f64,
-    /// EOS, grad-h, wall extrapolation and the fluid-rate pass.
+    /// Density, EOS, grad-h, wall extrapolation and the momentum pass.
     pub rates: f64,
+    /// Colour, colour gradient and curvature passes.
+    pub interface: f64,
     /// Kicks, drift, time step and state checks.
     pub integrate: f64,
     /// Steps timed.
@@ -289,9 +293,15 @@ where
         self.update_neighbors::<K>()?;
         let t1 = Instant::now();
         self.timings.neighbors += (t1 - t0).as_secs_f64();
-        self.density_pass::<K>();
-        drift_density(&mut self.p, dt, self.cfg.smoothing);
+        match self.cfg.formulation {
+            Formulation::Paper => {
+                self.density_pass::<K>();
+                drift_density(&mut self.p, dt, self.cfg.smoothing);
+            }
+            Formulation::HuAdams2006 => self.number_density_pass::<K>(),
+        }
         self.timings.rates += t1.elapsed().as_secs_f64();
+        self.interface_passes::<K>();
         self.force_passes::<K>();
         Ok(())
     }
@@ -306,10 +316,36 @@ where
 
     fn compute_rates_with<K: Kernel<D>>(&mut self) -> Result<()> {
         self.update_neighbors::<K>()?;
-        // ρ̇ is only needed for f_i (grad-h) here; the density itself does not move.
-        self.density_pass::<K>();
+        match self.cfg.formulation {
+            // ρ̇ is only needed for f_i (grad-h) here; the density itself does not move.
+            Formulation::Paper => self.density_pass::<K>(),
+            Formulation::HuAdams2006 => self.number_density_pass::<K>(),
+        }
+        self.interface_passes::<K>();
         self.force_passes::<K>();
         Ok(())
+    }
+
+    fn number_density_pass<K: Kernel<D>>(&mut self) {
+        let mut rho = std::mem::take(&mut self.p.rho);
+        number_density::<K, D>(&self.ctx(), &mut rho);
+        self.p.rho = rho;
+    }
+
+    /// Colour, colour gradient and curvature (paper eqs 12, 14, 16), when there is an interface.
+    fn interface_passes<K: Kernel<D>>(&mut self) {
+        let Some(it) = self.cfg.interfaces.first().copied() else { return };
+        let t0 = Instant::now();
+        let mut c = std::mem::take(&mut self.p.colour);
+        smoothed_colour::<K, D>(&self.ctx(), &it, &mut c);
+        self.p.colour = c;
+        let mut n = std::mem::take(&mut self.p.normal);
+        colour_gradient::<K, D>(&self.ctx(), &self.p.colour, &mut n);
+        self.p.normal = n;
+        let mut k = std::mem::take(&mut self.p.curvature);
+        curvature::<K, D>(&self.ctx(), &self.p.normal, self.cfg.csf_threshold, &mut k);
+        self.p.curvature = k;
+        self.timings.interface += t0.elapsed().as_secs_f64();
     }
 
     fn density_pass<K: Kernel<D>>(&mut self) {
@@ -373,7 +409,13 @@ where
         }
         let grad_h = self.cfg.smoothing == SmoothingMode::GradH;
         let mut a = std::mem::take(&mut self.p.a);
-        acceleration::<K, D>(&self.ctx(), grad_h, &mut a);
+        match self.cfg.formulation {
+            Formulation::Paper => acceleration::<K, D>(&self.ctx(), grad_h, &mut a),
+            Formulation::HuAdams2006 => acceleration_hu_adams::<K, D>(&self.ctx(), &mut a),
+        }
+        if let Some(it) = self.cfg.interfaces.first() {
+            add_csf_acceleration(&self.ctx(), it, self.cfg.csf_threshold, self.cfg.csf_density_scaled, &mut a);
+        }
         self.p.a = a;
         self.timings.rates += t0.elapsed().as_secs_f64();
     }
@@ -387,12 +429,14 @@ where
     fn check_state(&self) -> Result<()> {
         let p = &self.p;
         let c_max: Vec<Real> = self.cfg.fluids.iter().map(|f| self.cfg.max_mach * f.c0).collect();
+        let rho0: Vec<Real> = self.cfg.fluids.iter().map(|f| f.rho0).collect();
         let bad = (0..p.len()).into_par_iter().with_min_len(4096).find_first(|&i| {
             p.kind[i] == Kind::Fluid
                 && !(p.x[i].iter().all(|c| c.is_finite())
                     && p.v[i].iter().all(|c| c.is_finite())
                     && p.rho[i].is_finite()
-                    && p.v[i].norm() <= c_max[p.phase[i] as usize])
+                    && p.v[i].norm() <= c_max[p.phase[i] as usize]
+                    && (0.5..2.0).contains(&(p.rho[i] / rho0[p.phase[i] as usize])))
         });
         let Some(i) = bad else { return Ok(()) };
         let id = p.id[i] as usize;
@@ -403,6 +447,16 @@ where
             "velocity"
         } else if !p.rho[i].is_finite() {
             "density"
+        } else if !(0.5..2.0).contains(&(p.rho[i] / rho0[p.phase[i] as usize])) {
+            return Err(SphError::Unstable {
+                field: "density",
+                index: id,
+                step: self.step,
+                time: self.time,
+                value: p.rho[i],
+                limit: if p.rho[i] < rho0[p.phase[i] as usize] { 0.5 * rho0[p.phase[i] as usize] } else { 2.0 * rho0[p.phase[i] as usize] },
+                hint: format!("density left [0.5, 2] x rho0: particles are clumping or tearing apart (weak compressibility no longer holds); {hint}"),
+            });
         } else {
             return Err(SphError::Unstable {
                 field: "speed",

@@ -14,6 +14,8 @@ pub struct Limits {
     pub viscous: Real,
     /// C sqrt(h / |a|max) (∞ without acceleration).
     pub force: Real,
+    /// C sqrt(ρ_min h³ / (2π σ_max)) (∞ without surface tension).
+    pub capillary: Real,
     /// The step actually used.
     pub dt: Real,
     /// Name of the smallest limit.
@@ -22,8 +24,8 @@ pub struct Limits {
 
 impl Limits {
     /// (name, value) of every limit, for reports.
-    pub fn all(&self) -> [(&'static str, Real); 3] {
-        [("acoustic", self.acoustic), ("viscous", self.viscous), ("force", self.force)]
+    pub fn all(&self) -> [(&'static str, Real); 4] {
+        [("acoustic", self.acoustic), ("viscous", self.viscous), ("force", self.force), ("capillary", self.capillary)]
     }
     /// The smallest limit and its name.
     pub fn min(&self) -> (&'static str, Real) {
@@ -72,7 +74,14 @@ pub fn limits<const D: usize>(p: &Particles<D>, cfg: &Config<D>, eos: &[Tait]) -
     let viscous = if nu_max > 0.0 { cfg.cfl.viscous * h * h / nu_max } else { Real::INFINITY };
     let a_max = ext.a2_max.sqrt();
     let force = if a_max > 0.0 { cfg.cfl.force * (h / a_max).sqrt() } else { Real::INFINITY };
-    let mut l = Limits { acoustic, viscous, force, dt: 0.0, binding: "acoustic" };
+    let sigma_max = cfg.interfaces.iter().map(|it| it.sigma).fold(0.0, Real::max);
+    let capillary = if sigma_max > 0.0 {
+        let rho_min = cfg.fluids.iter().map(|f| f.rho0).fold(Real::INFINITY, Real::min);
+        cfg.cfl.capillary * (rho_min * h * h * h / (2.0 * std::f64::consts::PI * sigma_max)).sqrt()
+    } else {
+        Real::INFINITY
+    };
+    let mut l = Limits { acoustic, viscous, force, capillary, dt: 0.0, binding: "acoustic" };
     let (name, dt) = l.min();
     l.dt = dt;
     l.binding = name;

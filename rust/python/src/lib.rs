@@ -1,5 +1,5 @@
 //! Thin pyo3 binding of the marangoni engine: conversion, validation, GIL release. No physics.
-use marangoni::config::{ArtificialViscosity, Cfl, Config, FluidProps, KernelKind, SmoothingMode, WallSlip};
+use marangoni::config::{ArtificialViscosity, Cfl, Config, FluidProps, Formulation, Interface, KernelKind, SmoothingMode, WallSlip};
 use marangoni::neighbors::Domain;
 use marangoni::particles::{Kind, Particles};
 use marangoni::{Dim, DimOps, Real, Simulation as Engine, SphError, VecD};
@@ -58,7 +58,7 @@ fn vec_d<const D: usize>(v: &[f64], field: &str) -> PyResult<VecD<D>> {
 fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     check_keys(
         c,
-        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion"],
+        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled"],
         "config.",
     )?;
     let dom: Bound<PyDict> = req(c, "domain", "config.")?;
@@ -121,12 +121,13 @@ fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
         };
     }
     if let Some(cf) = opt::<Bound<PyDict>>(c, "cfl", "config.")? {
-        check_keys(&cf, &["acoustic", "viscous", "force"], "config.cfl.")?;
+        check_keys(&cf, &["acoustic", "viscous", "force", "capillary"], "config.cfl.")?;
         let d = Cfl::default();
         cfg.cfl = Cfl {
             acoustic: opt(&cf, "acoustic", "config.cfl.")?.unwrap_or(d.acoustic),
             viscous: opt(&cf, "viscous", "config.cfl.")?.unwrap_or(d.viscous),
             force: opt(&cf, "force", "config.cfl.")?.unwrap_or(d.force),
+            capillary: opt(&cf, "capillary", "config.cfl.")?.unwrap_or(d.capillary),
         };
     }
     cfg.dt_fixed = opt(c, "dt", "config.")?;
@@ -134,6 +135,31 @@ fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     cfg.threads = opt(c, "threads", "config.")?.unwrap_or(0);
     if let Some(r) = opt(c, "resort_every", "config.")? {
         cfg.resort_every = r;
+    }
+    if let Some(f) = opt::<String>(c, "formulation", "config.")? {
+        cfg.formulation = match f.as_str() {
+            "paper" => Formulation::Paper,
+            "hu_adams" => Formulation::HuAdams2006,
+            other => return Err(bad("formulation", other, "one of \"paper\", \"hu_adams\"")),
+        };
+    }
+    if let Some(list) = opt::<Bound<PyList>>(c, "interfaces", "config.")? {
+        for (k, it) in list.iter().enumerate() {
+            let it = it.cast_into::<PyDict>().map_err(|_| PyTypeError::new_err(format!("config.interfaces[{k}] must be a dict")))?;
+            let ctx = format!("config.interfaces[{k}].");
+            check_keys(&it, &["fluids", "tension"], &ctx)?;
+            let fl: Vec<u32> = req(&it, "fluids", &ctx)?;
+            if fl.len() != 2 {
+                return Err(bad(&format!("interfaces[{k}].fluids"), format!("{fl:?}"), "two fluid indices"));
+            }
+            cfg.interfaces.push(Interface { a: fl[0], b: fl[1], sigma: req(&it, "tension", &ctx)? });
+        }
+    }
+    if let Some(t) = opt(c, "csf_threshold", "config.")? {
+        cfg.csf_threshold = t;
+    }
+    if let Some(b) = opt(c, "csf_density_scaled", "config.")? {
+        cfg.csf_density_scaled = b;
     }
     if let Some(d) = opt(c, "density_diffusion", "config.")? {
         cfg.density_diffusion = d;
@@ -245,11 +271,18 @@ where
         "mass" => scalar_field(py, sim, &p.mass),
         "h" => scalar_field(py, sim, &p.h),
         "phase" => scalar_field(py, sim, &p.phase),
+        "colour" => scalar_field(py, sim, &p.colour),
+        "curvature" => scalar_field(py, sim, &p.curvature),
+        "normal" => vec_field(py, sim, &p.normal)?,
+        "surface_delta" => {
+            let d: Vec<f64> = p.normal.iter().map(|n| n.norm()).collect();
+            scalar_field(py, sim, &d)
+        }
         "kind" => {
             let k: Vec<u8> = p.kind.iter().map(|k| *k as u8).collect();
             scalar_field(py, sim, &k)
         }
-        other => return Err(PyValueError::new_err(format!("unknown field {other:?}; known: position, velocity, acceleration, density, pressure, mass, h, phase, kind"))),
+        other => return Err(PyValueError::new_err(format!("unknown field {other:?}; known: position, velocity, acceleration, density, pressure, mass, h, phase, kind, colour, normal, curvature, surface_delta"))),
     })
 }
 
@@ -387,6 +420,22 @@ impl Simulation {
         self.get_field(py, "kind")
     }
     #[getter]
+    fn colour<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "colour")
+    }
+    #[getter]
+    fn normal<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "normal")
+    }
+    #[getter]
+    fn curvature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "curvature")
+    }
+    #[getter]
+    fn surface_delta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "surface_delta")
+    }
+    #[getter]
     fn time(&self) -> f64 {
         dispatch!(self, s => s.time())
     }
@@ -447,6 +496,7 @@ impl Simulation {
         let d = PyDict::new(py);
         d.set_item("neighbors", t.neighbors)?;
         d.set_item("rates", t.rates)?;
+        d.set_item("interface", t.interface)?;
         d.set_item("integrate", t.integrate)?;
         d.set_item("steps", t.steps)?;
         Ok(d)

@@ -11,6 +11,8 @@ use crate::particles::Particles;
 
 pub mod continuity;
 pub mod momentum;
+pub mod multiphase;
+pub mod surface_tension;
 pub mod viscosity;
 
 /// Read-only view every pass gets.

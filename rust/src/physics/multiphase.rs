@@ -1,0 +1,95 @@
+//! The multiphase formulation of Hu & Adams (2006, J. Comput. Phys. 213, 844).
+use super::viscosity::artificial_viscosity_monaghan1992;
+use super::{Ctx, MIN_ROWS};
+use crate::config::WallSlip;
+use crate::dim::{Dim, DimOps};
+use crate::kernel::Kernel;
+use crate::particles::Kind;
+use crate::{Real, VecD};
+use rayon::prelude::*;
+
+/// Density from the particle number density, ρ_i = m_i Σ_j W_ij(h_i) (Hu & Adams 2006, eq 4;
+/// wall particles count as neighbours). Each particle's density depends only on how many
+/// particles surround it, not on their masses, so it stays sharp across a density jump.
+/// Written for fluid particles only.
+pub fn number_density<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, rho: &mut [Real])
+where
+    Dim<D>: DimOps,
+{
+    let p = ctx.p;
+    rho.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ri)| {
+        if p.kind[i] != Kind::Fluid {
+            return;
+        }
+        let (xi, hi) = (p.x[i], p.h[i]);
+        let mut s = K::w(0.0, hi);
+        for &j in ctx.nbrs.neighbors(i) {
+            let j = j as usize;
+            s += K::w(ctx.domain.min_image(xi - p.x[j]).norm(), hi);
+        }
+        *ri = p.mass[i] * s;
+    });
+}
+
+/// Acceleration of Hu & Adams (2006, eq 8):
+/// a_i = (1/m_i) Σ_j (V_i² + V_j²) [−p̃_ij ∇_iW_ij + η̃_ij v_ij (∂W/∂r)/r_ij] + g,
+/// V = m/ρ, p̃_ij = (ρ_j p_i + ρ_i p_j)/(ρ_i + ρ_j), η̃_ij = 2 μ_i μ_j/(μ_i + μ_j).
+/// The density-weighted pressure and harmonic viscosity keep pressure and shear stress
+/// continuous across the interface. Wall neighbours enter with their extrapolated state
+/// (Adami et al. 2012) and their ghost velocity in the viscous term; Monaghan's Π_ij is added
+/// in the paper's mass form when switched on.
+pub fn acceleration_hu_adams<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, a: &mut [VecD<D>])
+where
+    Dim<D>: DimOps,
+{
+    let p = ctx.p;
+    let av = ctx.cfg.artificial_viscosity;
+    let use_av = av.alpha > 0.0 || av.beta > 0.0;
+    let no_slip = ctx.cfg.wall_slip == WallSlip::NoSlip;
+    let g = ctx.cfg.gravity;
+    a.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ai)| {
+        if p.kind[i] != Kind::Fluid {
+            *ai = VecD::<D>::zeros();
+            return;
+        }
+        let (xi, vi, rhoi, pi, hi, mi) = (p.x[i], p.v[i], p.rho[i], p.p[i], p.h[i], p.mass[i]);
+        let vol_i = mi / rhoi;
+        let mui = ctx.fluid(i).mu;
+        let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
+        let mut acc = VecD::<D>::zeros();
+        for &j in ctx.nbrs.neighbors(i) {
+            let j = j as usize;
+            let rij = ctx.domain.min_image(xi - p.x[j]);
+            let r2 = rij.norm_squared();
+            let r = r2.sqrt();
+            if r == 0.0 {
+                continue;
+            }
+            let dwdr = K::dw_dr(r, hi);
+            let gw = rij * (dwdr / r);
+            let rhoj = p.rho[j];
+            let vol_j = p.mass[j] / rhoj;
+            let w2 = vol_i * vol_i + vol_j * vol_j;
+            let p_ij = (rhoj * pi + rhoi * p.p[j]) / (rhoi + rhoj);
+            acc -= gw * (w2 * p_ij / mi);
+            let (vj, eta) = if p.kind[j] == Kind::Wall {
+                (if no_slip { Some(p.v_ghost[j]) } else { None }, mui)
+            } else {
+                let muj = ctx.fluid(j).mu;
+                (Some(p.v[j]), if mui + muj > 0.0 { 2.0 * mui * muj / (mui + muj) } else { 0.0 })
+            };
+            if let Some(vj) = vj {
+                if eta > 0.0 {
+                    acc += (vi - vj) * (w2 * eta * dwdr / (r * mi));
+                }
+            }
+            if use_av {
+                let vij = vi - p.v[j];
+                let cj = ctx.eos[p.phase[j] as usize].sound_speed(rhoj);
+                let pi_ij = artificial_viscosity_monaghan1992(av.alpha, av.beta, vij.dot(&rij), r2, hi, 0.5 * (ci + cj), 0.5 * (rhoi + rhoj));
+                acc -= gw * (p.mass[j] * pi_ij);
+            }
+        }
+        *ai = acc + g;
+    });
+}
