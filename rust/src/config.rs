@@ -133,7 +133,10 @@ pub struct Config<const D: usize> {
     pub density_diffusion: Real,
     /// Worker threads (0: all cores).
     pub threads: usize,
-    /// Re-sort particle data by cell every this many steps (locality; the cell list itself is
+    /// Verlet skin of the neighbour list as a fraction of the kernel support (0: rebuild
+    /// every step).
+    pub neighbor_skin: Real,
+    /// Re-sort particle data by cell every this many neighbour-list builds (locality; the cell list itself is
     /// rebuilt every step).
     pub resort_every: u32,
     /// A fluid speed above this fraction of the sound speed stops the run (weak compressibility
@@ -168,6 +171,7 @@ impl<const D: usize> Config<D> {
             dt_override: false,
             density_diffusion: 0.0,
             threads: 0,
+            neighbor_skin: 0.1,
             resort_every: 10,
             max_mach: 0.5,
         }
@@ -228,6 +232,9 @@ impl<const D: usize> Config<D> {
         }
         if !(self.density_diffusion.is_finite() && (0.0..=1.0).contains(&self.density_diffusion)) {
             return Err(SphError::config("density_diffusion", self.density_diffusion, "a number in [0, 1] (δ of δ-SPH; 0.1 is usual)"));
+        }
+        if !(self.neighbor_skin.is_finite() && (0.0..=1.0).contains(&self.neighbor_skin)) {
+            return Err(SphError::config("neighbor_skin", self.neighbor_skin, "a number in [0, 1] (fraction of the kernel support)"));
         }
         if self.resort_every == 0 {
             return Err(SphError::config("resort_every", 0, "an integer >= 1"));

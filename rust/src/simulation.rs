@@ -61,6 +61,9 @@ pub struct Simulation<const D: usize> {
     limits: Option<Limits>,
     rates_valid: bool,
     since_sort: u32,
+    x_built: Vec<VecD<D>>,
+    list_radius: Real,
+    rebuilds: u64,
     has_walls: bool,
     pool: Arc<rayon::ThreadPool>,
     scratch_p: Vec<Real>,
@@ -109,6 +112,9 @@ where
         let has_walls = particles.kind.iter().any(|k| *k == Kind::Wall);
         Ok(Simulation {
             since_sort: cfg.resort_every,
+            x_built: Vec::new(),
+            list_radius: 0.0,
+            rebuilds: 0,
             cfg,
             eos,
             p: particles,
@@ -137,6 +143,7 @@ where
     /// Mutable particles; rates are recomputed before the next step.
     pub fn particles_mut(&mut self) -> &mut Particles<D> {
         self.rates_valid = false;
+        self.list_radius = 0.0;
         &mut self.p
     }
     /// Simulated time.
@@ -167,9 +174,13 @@ where
     pub fn timings(&self) -> Timings {
         self.timings
     }
-    /// Neighbour pairs (directed) of the last neighbour build.
+    /// Neighbour pairs (directed) of the last neighbour build (skin included).
     pub fn neighbor_pairs(&self) -> usize {
         self.nbrs.total_pairs()
+    }
+    /// Neighbour-list builds so far (the Verlet skin lets steps reuse a list).
+    pub fn neighbor_rebuilds(&self) -> u64 {
+        self.rebuilds
     }
 
     /// A field copied into input (id) order.
@@ -357,9 +368,28 @@ where
         self.p.drho = drho;
     }
 
+    /// Verlet list over the cell list: the CSR list is built with radius (1 + skin) × support
+    /// and reused until some pair could have come within the support, i.e. until
+    /// support_now + 2 max|x − x_built| exceeds the list radius. Passes test r against their own
+    /// kernel support, so a longer list changes no result, only the cost.
     fn update_neighbors<K: Kernel<D>>(&mut self) -> Result<()> {
         let h_max = self.p.h.par_iter().with_min_len(4096).copied().reduce(|| 0.0, Real::max);
-        let cutoff = K::SUPPORT * h_max;
+        let support = K::SUPPORT * h_max;
+        if self.list_radius > 0.0 && self.x_built.len() == self.p.len() {
+            let domain = &self.cfg.domain;
+            let max_disp = self.p.x.par_iter().zip(self.x_built.par_iter()).with_min_len(4096).map(|(x, x0)| domain.min_image(x - x0).norm_squared()).reduce(|| 0.0, Real::max).sqrt();
+            if support + 2.0 * max_disp <= self.list_radius {
+                return Ok(());
+            }
+        }
+        // The skin must leave 3 cells on every periodic axis.
+        let mut skin = self.cfg.neighbor_skin;
+        for k in 0..D {
+            if self.cfg.domain.periodic[k] {
+                skin = skin.min((self.cfg.domain.length()[k] / (3.0 * support) - 1.0).max(0.0) * 0.999);
+            }
+        }
+        let cutoff = support * (1.0 + skin);
         if let Err(e) = self.cells.build(&self.cfg.domain, &self.p.x, cutoff) {
             return Err(match e {
                 SphError::OutOfDomain { index, position, min, max, .. } => {
@@ -374,8 +404,10 @@ where
             self.cells.apply_sort();
             self.since_sort = 0;
         }
-        let h = &self.p.h;
-        self.nbrs.build(&self.cells, &self.cfg.domain, &self.p.x, |i, j| K::SUPPORT * h[i].max(h[j]));
+        self.nbrs.build(&self.cells, &self.cfg.domain, &self.p.x, |_, _| cutoff);
+        self.x_built.clone_from(&self.p.x);
+        self.list_radius = cutoff;
+        self.rebuilds += 1;
         Ok(())
     }
 
@@ -430,9 +462,11 @@ where
         let p = &self.p;
         let c_max: Vec<Real> = self.cfg.fluids.iter().map(|f| self.cfg.max_mach * f.c0).collect();
         let rho0: Vec<Real> = self.cfg.fluids.iter().map(|f| f.rho0).collect();
+        let domain = &self.cfg.domain;
         let bad = (0..p.len()).into_par_iter().with_min_len(4096).find_first(|&i| {
             p.kind[i] == Kind::Fluid
                 && !(p.x[i].iter().all(|c| c.is_finite())
+                    && domain.contains(&p.x[i])
                     && p.v[i].iter().all(|c| c.is_finite())
                     && p.rho[i].is_finite()
                     && p.v[i].norm() <= c_max[p.phase[i] as usize]
@@ -443,6 +477,15 @@ where
         let hint = "the time step is too large for the forces, or the sound speed is too low for the flow; lower the CFL factors or dt, raise the sound speed, or refine the resolution".to_string();
         let field = if !p.x[i].iter().all(|c| c.is_finite()) {
             "position"
+        } else if !domain.contains(&p.x[i]) {
+            return Err(SphError::OutOfDomain {
+                index: id,
+                step: self.step,
+                time: self.time,
+                position: p.x[i].iter().copied().collect(),
+                min: domain.min.iter().copied().collect(),
+                max: domain.max.iter().copied().collect(),
+            });
         } else if !p.v[i].iter().all(|c| c.is_finite()) {
             "velocity"
         } else if !p.rho[i].is_finite() {

@@ -140,3 +140,22 @@ fn a_particle_outside_the_domain_is_reported() {
         Ok(_) => panic!("accepted a particle outside the domain"),
     }
 }
+
+#[test]
+fn verlet_skin_changes_cost_not_results() {
+    let mut a = periodic_box(24, 1, SmoothingMode::GradH);
+    let mut cfg = a.config().clone();
+    cfg.neighbor_skin = 0.0;
+    let mut b = Simulation::new(cfg, a.particles().clone()).unwrap();
+    for _ in 0..60 {
+        a.step().unwrap();
+        b.step().unwrap();
+    }
+    assert!(a.neighbor_rebuilds() < b.neighbor_rebuilds() / 2, "skin did not save rebuilds: {} vs {}", a.neighbor_rebuilds(), b.neighbor_rebuilds());
+    let (xa, xb) = (a.in_id_order(&a.particles().x), b.in_id_order(&b.particles().x));
+    let (va, vb) = (a.in_id_order(&a.particles().v), b.in_id_order(&b.particles().v));
+    let dx = xa.iter().zip(&xb).map(|(p, q)| a.config().domain.min_image(p - q).norm()).fold(0.0, f64::max);
+    let dv = va.iter().zip(&vb).map(|(p, q)| (p - q).norm()).fold(0.0, f64::max);
+    // Only the summation order differs: round-off level.
+    assert!(dx < 1e-13 && dv < 1e-12, "skin changed the result: dx {dx:e} m, dv {dv:e} m/s");
+}

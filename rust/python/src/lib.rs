@@ -58,7 +58,7 @@ fn vec_d<const D: usize>(v: &[f64], field: &str) -> PyResult<VecD<D>> {
 fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     check_keys(
         c,
-        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled"],
+        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled", "neighbor_skin"],
         "config.",
     )?;
     let dom: Bound<PyDict> = req(c, "domain", "config.")?;
@@ -154,6 +154,9 @@ fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
             }
             cfg.interfaces.push(Interface { a: fl[0], b: fl[1], sigma: req(&it, "tension", &ctx)? });
         }
+    }
+    if let Some(v) = opt(c, "neighbor_skin", "config.")? {
+        cfg.neighbor_skin = v;
     }
     if let Some(t) = opt(c, "csf_threshold", "config.")? {
         cfg.csf_threshold = t;
@@ -462,6 +465,12 @@ impl Simulation {
     #[getter]
     fn neighbor_pairs(&self) -> usize {
         dispatch!(self, s => s.neighbor_pairs())
+    }
+
+    /// Neighbour-list builds so far (a Verlet skin lets steps reuse a list).
+    #[getter]
+    fn neighbor_rebuilds(&self) -> u64 {
+        dispatch!(self, s => s.neighbor_rebuilds())
     }
 
     /// Time-step limits of the last step: acoustic, viscous, force, dt, binding.

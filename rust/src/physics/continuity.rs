@@ -52,6 +52,7 @@ where
         let fluid = &ctx.cfg.fluids[phase as usize];
         let delta_h_c0 = delta * hi * fluid.c0;
         let hydro_scale = fluid.rho0 / (fluid.c0 * fluid.c0);
+        let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         let mut s_dh = p.mass[i] * K::dw_dh(0.0, hi);
         let mut dr = 0.0;
         let mut diff = 0.0;
@@ -59,6 +60,10 @@ where
             let j = j as usize;
             let rij = ctx.domain.min_image(xi - p.x[j]);
             let r2 = rij.norm_squared();
+            // The list carries a Verlet skin: skip candidates beyond this kernel's support.
+            if r2 >= support2 {
+                continue;
+            }
             let r = r2.sqrt();
             let gw = K::grad(&rij, r, hi);
             dr += continuity_pair(p.mass[j], &(vi - p.v[j]), &gw);

@@ -41,8 +41,13 @@ where
             let j = j as usize;
             let rij = ctx.domain.min_image(xi - p.x[j]);
             let r2 = rij.norm_squared();
-            let r = r2.sqrt();
             let hj = p.h[j];
+            // The list carries a Verlet skin: skip candidates beyond both supports.
+            let reach = K::SUPPORT * hi.max(hj);
+            if r2 >= reach * reach {
+                continue;
+            }
+            let r = r2.sqrt();
             let gwi = K::grad(&rij, r, hi);
             let (gwj, gw, hbar) = if grad_h {
                 let gwj = K::grad(&rij, r, hj);

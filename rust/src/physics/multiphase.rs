@@ -54,6 +54,7 @@ where
         }
         let (xi, vi, rhoi, pi, hi, mi) = (p.x[i], p.v[i], p.rho[i], p.p[i], p.h[i], p.mass[i]);
         let vol_i = mi / rhoi;
+        let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         let mui = ctx.fluid(i).mu;
         let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
         let mut acc = VecD::<D>::zeros();
@@ -61,10 +62,11 @@ where
             let j = j as usize;
             let rij = ctx.domain.min_image(xi - p.x[j]);
             let r2 = rij.norm_squared();
-            let r = r2.sqrt();
-            if r == 0.0 {
+            // Skip the Verlet skin (and coincident particles).
+            if r2 >= support2 || r2 == 0.0 {
                 continue;
             }
+            let r = r2.sqrt();
             let dwdr = K::dw_dr(r, hi);
             let gw = rij * (dwdr / r);
             let rhoj = p.rho[j];
