@@ -55,7 +55,7 @@ impl Rng {
 }
 
 fn water() -> FluidProps {
-    FluidProps { name: "water".into(), rho0: 1000.0, c0: C0, gamma: 7.0, mu: 1.0e-3, p_background: 0.0 }
+    FluidProps { name: "water".into(), rho0: 1000.0, c0: C0, gamma: 7.0, mu: 1.0e-3, p_background: 0.0, thermal: None }
 }
 
 /// A side×side square lattice filling a periodic box, with a random velocity perturbation

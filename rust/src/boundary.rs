@@ -1,10 +1,45 @@
 //! Dummy wall particles (Adami, Hu & Adams 2012, J. Comput. Phys. 231, 7057).
 use crate::dim::{Dim, DimOps};
 use crate::kernel::Kernel;
-use crate::particles::Kind;
+use crate::particles::{Kind, WallThermal};
 use crate::physics::{Ctx, MIN_ROWS};
 use crate::{Real, VecD};
 use rayon::prelude::*;
+
+/// Wall temperatures: fixed walls keep theirs; adiabatic walls take the Shepard average of the
+/// fluid temperature, so no heat crosses them; flux walls take Σ_f W (T_f + q d_wf / k_f) / Σ_f W
+/// with d_wf = (x_f − x_w)·n̂_w, the linear profile that carries the flux q into the fluid
+/// (the thermal analogue of Adami et al.'s pressure extrapolation).
+pub fn extrapolate_wall_temperature<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, t_out: &mut [Real])
+where
+    Dim<D>: DimOps,
+{
+    let p = ctx.p;
+    t_out.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(w, tw)| {
+        if p.kind[w] != Kind::Wall || p.wall_thermal[w] == WallThermal::Fixed {
+            *tw = p.temperature[w];
+            return;
+        }
+        let flux = p.wall_thermal[w] == WallThermal::Flux;
+        let (xw, hw) = (p.x[w], p.h[w]);
+        let (mut sw, mut st) = (0.0, 0.0);
+        for &f in ctx.nbrs.neighbors(w) {
+            let f = f as usize;
+            if p.kind[f] != Kind::Fluid {
+                continue;
+            }
+            let d = ctx.domain.min_image(p.x[f] - xw);
+            let wgt = K::w(d.norm(), hw);
+            let mut tf = p.temperature[f];
+            if flux && p.conductivity[f] > 0.0 {
+                tf += p.wall_flux[w] * d.dot(&p.wall_normal[w]) / p.conductivity[f];
+            }
+            sw += wgt;
+            st += tf * wgt;
+        }
+        *tw = if sw > 0.0 { st / sw } else { p.temperature[w] };
+    });
+}
 
 /// Wall state extrapolated from the fluid, written for wall particles only.
 ///

@@ -1,5 +1,6 @@
 //! Typed run configuration. Strings are matched once, at the Python boundary.
 use crate::error::{Result, SphError};
+use crate::materials::ThermalProps;
 use crate::neighbors::Domain;
 use crate::{Real, VecD};
 
@@ -47,8 +48,29 @@ pub struct Interface {
     pub a: u32,
     /// Index of the second fluid; its particles carry colour 1.
     pub b: u32,
-    /// Surface tension σ [N/m].
+    /// Surface tension σ(T_ref) [N/m].
     pub sigma: Real,
+    /// dσ/dT [N/(m K)]: σ(T) = σ + σ_T (T − T_ref); 0 holds σ fixed (no Marangoni stress).
+    pub dsigma_dt: Real,
+    /// Reference temperature of σ [K].
+    pub t_ref: Real,
+}
+
+impl Interface {
+    /// σ(T).
+    #[inline]
+    pub fn sigma_at(&self, t: Real) -> Real {
+        self.sigma + self.dsigma_dt * (t - self.t_ref)
+    }
+}
+
+/// Which terms of the energy equation (paper eq 3) run besides conduction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct EnergyTerms {
+    /// −p ∇·v.
+    pub pressure_work: bool,
+    /// Viscous dissipation Φ.
+    pub viscous_dissipation: bool,
 }
 
 /// Material constants of one fluid phase.
@@ -66,6 +88,9 @@ pub struct FluidProps {
     pub mu: Real,
     /// Background pressure added to the Tait law [Pa].
     pub p_background: Real,
+    /// Temperature laws (viscosity, conductivity, heat capacity, source); required when the
+    /// energy equation is on, and then μ(T) replaces `mu`.
+    pub thermal: Option<ThermalProps>,
 }
 
 /// Monaghan (1992) artificial viscosity coefficients.
@@ -88,11 +113,13 @@ pub struct Cfl {
     pub force: Real,
     /// dt ≤ C sqrt(ρ_min h³ / (2π σ_max)) (Brackbill et al. 1992; Morris 2000).
     pub capillary: Real,
+    /// dt ≤ C h² / α_max, α = k/(ρ c_p).
+    pub thermal: Real,
 }
 
 impl Default for Cfl {
     fn default() -> Self {
-        Cfl { acoustic: 0.25, viscous: 0.125, force: 0.25, capillary: 0.25 }
+        Cfl { acoustic: 0.25, viscous: 0.125, force: 0.25, capillary: 0.25, thermal: 0.125 }
     }
 }
 
@@ -111,6 +138,10 @@ pub struct Config<const D: usize> {
     pub fluids: Vec<FluidProps>,
     /// Multiphase formulation.
     pub formulation: Formulation,
+    /// Energy equation (paper eq 3) on: temperature, conduction, T-dependent properties.
+    pub energy: bool,
+    /// Optional terms of the energy equation.
+    pub energy_terms: EnergyTerms,
     /// Fluid–fluid interfaces with surface tension (CSF); at most one in this version.
     pub interfaces: Vec<Interface>,
     /// ξ h of the normal threshold of paper eq 15 (ξ = csf_threshold / h; paper: 1e-4).
@@ -161,6 +192,8 @@ impl<const D: usize> Config<D> {
             gravity: VecD::<D>::zeros(),
             fluids,
             formulation: Formulation::Paper,
+            energy: false,
+            energy_terms: EnergyTerms::default(),
             interfaces: Vec::new(),
             csf_threshold: 1e-4,
             csf_density_scaled: true,
@@ -191,6 +224,20 @@ impl<const D: usize> Config<D> {
             if !(f.mu.is_finite() && f.mu >= 0.0) {
                 return Err(SphError::config(format!("fluids[{k}].viscosity"), f.mu, "a finite number >= 0 (dynamic viscosity, Pa s)"));
             }
+            match (&f.thermal, self.energy) {
+                (Some(t), _) => {
+                    t.viscosity.validate(&format!("fluids[{k}].viscosity"))?;
+                    t.conductivity.validate(&format!("fluids[{k}].conductivity"))?;
+                    t.heat_capacity.validate(&format!("fluids[{k}].heat_capacity"))?;
+                    if !t.heat_source.is_finite() {
+                        return Err(SphError::config(format!("fluids[{k}].heat_source"), t.heat_source, "a finite number [W/m^3]"));
+                    }
+                }
+                (None, true) => {
+                    return Err(SphError::config(format!("fluids[{k}].conductivity"), "missing", "conductivity and heat_capacity for every fluid when energy is on"));
+                }
+                (None, false) => {}
+            }
             if !f.p_background.is_finite() {
                 return Err(SphError::config(format!("fluids[{k}].background_pressure"), f.p_background, "a finite number"));
             }
@@ -207,7 +254,7 @@ impl<const D: usize> Config<D> {
         if !(av.beta.is_finite() && (0.0..=10.0).contains(&av.beta)) {
             return Err(SphError::config("artificial_viscosity.beta", av.beta, "a number in [0, 10]"));
         }
-        for (name, v, hi) in [("cfl.acoustic", self.cfl.acoustic, 1.0), ("cfl.viscous", self.cfl.viscous, 0.5), ("cfl.force", self.cfl.force, 1.0), ("cfl.capillary", self.cfl.capillary, 1.0)] {
+        for (name, v, hi) in [("cfl.acoustic", self.cfl.acoustic, 1.0), ("cfl.viscous", self.cfl.viscous, 0.5), ("cfl.force", self.cfl.force, 1.0), ("cfl.capillary", self.cfl.capillary, 1.0), ("cfl.thermal", self.cfl.thermal, 0.5)] {
             if !(v.is_finite() && v > 0.0 && v <= hi) {
                 return Err(SphError::config(name, v, format!("a number in (0, {hi}]")));
             }
@@ -222,6 +269,12 @@ impl<const D: usize> Config<D> {
             }
             if !(it.sigma.is_finite() && it.sigma > 0.0) {
                 return Err(SphError::config(format!("interfaces[{k}].tension"), it.sigma, "a finite surface tension > 0 [N/m]"));
+            }
+            if !(it.dsigma_dt.is_finite() && it.t_ref.is_finite()) {
+                return Err(SphError::config(format!("interfaces[{k}].dtension_dT"), it.dsigma_dt, "finite dtension_dT and T_ref"));
+            }
+            if it.dsigma_dt != 0.0 && !self.energy {
+                return Err(SphError::config(format!("interfaces[{k}].dtension_dT"), it.dsigma_dt, "0 unless the energy equation is on (a temperature field is needed)"));
             }
         }
         if !(self.csf_threshold.is_finite() && self.csf_threshold >= 0.0 && self.csf_threshold < 1.0) {

@@ -27,6 +27,7 @@ pub mod eos;
 pub mod error;
 pub mod integrator;
 pub mod kernel;
+pub mod materials;
 pub mod neighbors;
 pub mod particles;
 pub mod physics;

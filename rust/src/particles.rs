@@ -16,6 +16,31 @@ pub enum Kind {
     Wall = 1,
 }
 
+/// How a wall particle sets its temperature.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[repr(u8)]
+pub enum WallThermal {
+    /// Zero flux: the wall takes the kernel average of the fluid temperature.
+    #[default]
+    Adiabatic = 0,
+    /// The wall particle's temperature is held.
+    Fixed = 1,
+    /// A given heat flux into the fluid (`wall_flux`, along `wall_normal`).
+    Flux = 2,
+}
+
+impl WallThermal {
+    /// From the integer code used at the Python boundary.
+    pub fn from_code(code: u8) -> Option<WallThermal> {
+        match code {
+            0 => Some(WallThermal::Adiabatic),
+            1 => Some(WallThermal::Fixed),
+            2 => Some(WallThermal::Flux),
+            _ => None,
+        }
+    }
+}
+
 impl Kind {
     /// From the integer code used at the Python boundary.
     pub fn from_code(code: u8) -> Option<Kind> {
@@ -99,6 +124,28 @@ particle_fields! {
     normal: VecD<D> = VecD::<D>::zeros(),
     /// Interface curvature κ = −∇·n̂ (paper eq 16).
     curvature: Real = 0.0,
+    /// Surface-tension acceleration (CSF normal + Marangoni tangential parts).
+    a_surface: VecD<D> = VecD::<D>::zeros(),
+    /// Temperature [K].
+    temperature: Real = 0.0,
+    /// Rate of temperature.
+    dtemp: Real = 0.0,
+    /// Dynamic viscosity μ(T) [Pa s].
+    mu: Real = 0.0,
+    /// Conductivity k(T) [W/(m K)].
+    conductivity: Real = 0.0,
+    /// Heat capacity c_p(T) [J/(kg K)].
+    heat_capacity: Real = 0.0,
+    /// Kernel-corrected temperature gradient ∇T.
+    grad_t: VecD<D> = VecD::<D>::zeros(),
+    /// Tangential surface-tension gradient (I − n̂n̂) σ_T ∇T on interface particles (paper Fig. 3).
+    marangoni: VecD<D> = VecD::<D>::zeros(),
+    /// Wall thermal condition (walls only).
+    wall_thermal: WallThermal = WallThermal::Adiabatic,
+    /// Heat flux into the fluid through a flux wall [W/m^(D−1)].
+    wall_flux: Real = 0.0,
+    /// Unit normal of the wall surface pointing into the fluid (walls only).
+    wall_normal: VecD<D> = VecD::<D>::zeros(),
 }
 
 impl<const D: usize> Particles<D> {

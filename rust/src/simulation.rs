@@ -1,5 +1,5 @@
 //! The simulation: owns the state, the neighbour structures and the thread pool.
-use crate::boundary::extrapolate_walls;
+use crate::boundary::{extrapolate_wall_temperature, extrapolate_walls};
 use crate::config::{Config, Formulation, KernelKind, SmoothingMode};
 use crate::dim::{Dim, DimOps};
 use crate::eos::Tait;
@@ -11,7 +11,8 @@ use crate::particles::{Kind, Particles};
 use crate::physics::continuity::density_rate;
 use crate::physics::momentum::acceleration;
 use crate::physics::multiphase::{acceleration_hu_adams, number_density};
-use crate::physics::surface_tension::{add_csf_acceleration, colour_gradient, curvature, smoothed_colour};
+use crate::physics::heat::{temperature_rate, update_properties};
+use crate::physics::surface_tension::{colour_gradient, curvature, smoothed_colour, surface_acceleration};
 use crate::physics::{Ctx, MIN_ROWS};
 use crate::timestep::{self, Limits};
 use crate::{Real, VecD};
@@ -43,6 +44,8 @@ pub struct Timings {
     pub rates: f64,
     /// Colour, colour gradient and curvature passes.
     pub interface: f64,
+    /// Wall temperatures, conduction and property updates.
+    pub energy: f64,
     /// Kicks, drift, time step and state checks.
     pub integrate: f64,
     /// Steps timed.
@@ -110,6 +113,10 @@ where
             .build()
             .map_err(|e| SphError::config("threads", cfg.threads, format!("a thread count the system can start ({e})")))?;
         let has_walls = particles.kind.iter().any(|k| *k == Kind::Wall);
+        if cfg.energy && !particles.temperature.iter().all(|t| t.is_finite() && *t > 0.0) {
+            return Err(SphError::config("particles.temperature", "missing or <= 0", "a finite absolute temperature > 0 K for every particle when energy is on"));
+        }
+        update_properties(&mut particles, &cfg);
         Ok(Simulation {
             since_sort: cfg.resort_every,
             x_built: Vec::new(),
@@ -312,6 +319,9 @@ where
             Formulation::HuAdams2006 => self.number_density_pass::<K>(),
         }
         self.timings.rates += t1.elapsed().as_secs_f64();
+        if self.cfg.energy {
+            self.energy_pass::<K>(dt);
+        }
         self.interface_passes::<K>();
         self.force_passes::<K>();
         Ok(())
@@ -332,6 +342,10 @@ where
             Formulation::Paper => self.density_pass::<K>(),
             Formulation::HuAdams2006 => self.number_density_pass::<K>(),
         }
+        if self.cfg.energy {
+            self.wall_temperature_pass::<K>();
+            update_properties(&mut self.p, &self.cfg);
+        }
         self.interface_passes::<K>();
         self.force_passes::<K>();
         Ok(())
@@ -343,6 +357,29 @@ where
         self.p.rho = rho;
     }
 
+    fn wall_temperature_pass<K: Kernel<D>>(&mut self) {
+        if !self.has_walls {
+            return;
+        }
+        let mut t = std::mem::take(&mut self.scratch_p);
+        extrapolate_wall_temperature::<K, D>(&self.ctx(), &mut t);
+        // Fluid entries are copies of their own temperature, so one swap updates the walls.
+        self.scratch_p = std::mem::replace(&mut self.p.temperature, t);
+    }
+
+    /// Wall temperatures, dT/dt with the properties of T_n, T advanced, properties of T_{n+1}.
+    fn energy_pass<K: Kernel<D>>(&mut self, dt: Real) {
+        let t0 = Instant::now();
+        self.wall_temperature_pass::<K>();
+        let mut dtemp = std::mem::take(&mut self.p.dtemp);
+        temperature_rate::<K, D>(&self.ctx(), self.cfg.energy_terms, &mut dtemp);
+        self.p.dtemp = dtemp;
+        let p = &mut self.p;
+        p.temperature.par_iter_mut().zip(p.dtemp.par_iter()).with_min_len(MIN_ROWS).for_each(|(t, dt_rate)| *t += dt * dt_rate);
+        update_properties(&mut self.p, &self.cfg);
+        self.timings.energy += t0.elapsed().as_secs_f64();
+    }
+
     /// Colour, colour gradient and curvature (paper eqs 12, 14, 16), when there is an interface.
     fn interface_passes<K: Kernel<D>>(&mut self) {
         let Some(it) = self.cfg.interfaces.first().copied() else { return };
@@ -351,7 +388,13 @@ where
         smoothed_colour::<K, D>(&self.ctx(), &it, &mut c);
         self.p.colour = c;
         let mut n = std::mem::take(&mut self.p.normal);
-        colour_gradient::<K, D>(&self.ctx(), &self.p.colour, &mut n);
+        if it.dsigma_dt != 0.0 {
+            let mut gt = std::mem::take(&mut self.p.grad_t);
+            colour_gradient::<K, D>(&self.ctx(), &self.p.colour, &mut n, Some(&mut gt));
+            self.p.grad_t = gt;
+        } else {
+            colour_gradient::<K, D>(&self.ctx(), &self.p.colour, &mut n, None);
+        }
         self.p.normal = n;
         let mut k = std::mem::take(&mut self.p.curvature);
         curvature::<K, D>(&self.ctx(), &self.p.normal, self.cfg.csf_threshold, &mut k);
@@ -446,7 +489,12 @@ where
             Formulation::HuAdams2006 => acceleration_hu_adams::<K, D>(&self.ctx(), &mut a),
         }
         if let Some(it) = self.cfg.interfaces.first() {
-            add_csf_acceleration(&self.ctx(), it, self.cfg.csf_threshold, self.cfg.csf_density_scaled, &mut a);
+            let mut a_s = std::mem::take(&mut self.p.a_surface);
+            let mut mg = std::mem::take(&mut self.p.marangoni);
+            surface_acceleration(&self.ctx(), it, self.cfg.csf_threshold, self.cfg.csf_density_scaled, &mut a_s, &mut mg);
+            a.par_iter_mut().zip(a_s.par_iter()).with_min_len(MIN_ROWS).for_each(|(ai, si)| *ai += si);
+            self.p.a_surface = a_s;
+            self.p.marangoni = mg;
         }
         self.p.a = a;
         self.timings.rates += t0.elapsed().as_secs_f64();
@@ -469,6 +517,7 @@ where
                     && domain.contains(&p.x[i])
                     && p.v[i].iter().all(|c| c.is_finite())
                     && p.rho[i].is_finite()
+                    && p.temperature[i].is_finite()
                     && p.v[i].norm() <= c_max[p.phase[i] as usize]
                     && (0.5..2.0).contains(&(p.rho[i] / rho0[p.phase[i] as usize])))
         });
@@ -490,6 +539,8 @@ where
             "velocity"
         } else if !p.rho[i].is_finite() {
             "density"
+        } else if !p.temperature[i].is_finite() {
+            "temperature"
         } else if !(0.5..2.0).contains(&(p.rho[i] / rho0[p.phase[i] as usize])) {
             return Err(SphError::Unstable {
                 field: "density",

@@ -16,6 +16,8 @@ pub struct Limits {
     pub force: Real,
     /// C sqrt(ρ_min h³ / (2π σ_max)) (∞ without surface tension).
     pub capillary: Real,
+    /// C h² / α_max (∞ without the energy equation).
+    pub thermal: Real,
     /// The step actually used.
     pub dt: Real,
     /// Name of the smallest limit.
@@ -24,8 +26,8 @@ pub struct Limits {
 
 impl Limits {
     /// (name, value) of every limit, for reports.
-    pub fn all(&self) -> [(&'static str, Real); 4] {
-        [("acoustic", self.acoustic), ("viscous", self.viscous), ("force", self.force), ("capillary", self.capillary)]
+    pub fn all(&self) -> [(&'static str, Real); 5] {
+        [("acoustic", self.acoustic), ("viscous", self.viscous), ("force", self.force), ("capillary", self.capillary), ("thermal", self.thermal)]
     }
     /// The smallest limit and its name.
     pub fn min(&self) -> (&'static str, Real) {
@@ -38,7 +40,11 @@ struct Extremes {
     h_min: Real,
     v2_max: Real,
     a2_max: Real,
+    nu_max: Real,
+    alpha_max: Real,
 }
+
+const NONE: Extremes = Extremes { h_min: Real::INFINITY, v2_max: 0.0, a2_max: 0.0, nu_max: 0.0, alpha_max: 0.0 };
 
 /// Compute the limits from the fluid particles' state (one parallel reduction).
 pub fn limits<const D: usize>(p: &Particles<D>, cfg: &Config<D>, eos: &[Tait]) -> Limits {
@@ -48,12 +54,16 @@ pub fn limits<const D: usize>(p: &Particles<D>, cfg: &Config<D>, eos: &[Tait]) -
         .into_par_iter()
         .with_min_len(4096)
         .fold(
-            || (Extremes { h_min: Real::INFINITY, v2_max: 0.0, a2_max: 0.0 }, vec![0.0 as Real; nf]),
+            || (NONE, vec![0.0 as Real; nf]),
             |(mut e, mut rr), i| {
                 if p.kind[i] == Kind::Fluid {
                     e.h_min = e.h_min.min(p.h[i]);
                     e.v2_max = e.v2_max.max(p.v[i].norm_squared());
                     e.a2_max = e.a2_max.max(p.a[i].norm_squared());
+                    e.nu_max = e.nu_max.max(p.mu[i] / p.rho[i]);
+                    if cfg.energy {
+                        e.alpha_max = e.alpha_max.max(p.conductivity[i] / (p.rho[i] * p.heat_capacity[i]));
+                    }
                     let k = p.phase[i] as usize;
                     rr[k] = rr[k].max(p.rho[i] / eos[k].rho0());
                 }
@@ -61,14 +71,20 @@ pub fn limits<const D: usize>(p: &Particles<D>, cfg: &Config<D>, eos: &[Tait]) -
             },
         )
         .reduce(
-            || (Extremes { h_min: Real::INFINITY, v2_max: 0.0, a2_max: 0.0 }, vec![0.0 as Real; nf]),
+            || (NONE, vec![0.0 as Real; nf]),
             |(a, ra), (b, rb)| {
-                let e = Extremes { h_min: a.h_min.min(b.h_min), v2_max: a.v2_max.max(b.v2_max), a2_max: a.a2_max.max(b.a2_max) };
+                let e = Extremes {
+                    h_min: a.h_min.min(b.h_min),
+                    v2_max: a.v2_max.max(b.v2_max),
+                    a2_max: a.a2_max.max(b.a2_max),
+                    nu_max: a.nu_max.max(b.nu_max),
+                    alpha_max: a.alpha_max.max(b.alpha_max),
+                };
                 (e, ra.iter().zip(&rb).map(|(x, y)| x.max(*y)).collect())
             },
         );
     let c_max = eos.iter().zip(&rho_ratio).map(|(e, &r)| e.sound_speed(e.rho0() * r.max(1.0))).fold(0.0, Real::max);
-    let nu_max = cfg.fluids.iter().map(|f| f.mu / f.rho0).fold(0.0, Real::max);
+    let nu_max = ext.nu_max;
     let h = ext.h_min;
     let acoustic = cfg.cfl.acoustic * h / (c_max + ext.v2_max.sqrt());
     let viscous = if nu_max > 0.0 { cfg.cfl.viscous * h * h / nu_max } else { Real::INFINITY };
@@ -81,7 +97,8 @@ pub fn limits<const D: usize>(p: &Particles<D>, cfg: &Config<D>, eos: &[Tait]) -
     } else {
         Real::INFINITY
     };
-    let mut l = Limits { acoustic, viscous, force, capillary, dt: 0.0, binding: "acoustic" };
+    let thermal = if ext.alpha_max > 0.0 { cfg.cfl.thermal * h * h / ext.alpha_max } else { Real::INFINITY };
+    let mut l = Limits { acoustic, viscous, force, capillary, thermal, dt: 0.0, binding: "acoustic" };
     let (name, dt) = l.min();
     l.dt = dt;
     l.binding = name;

@@ -5,7 +5,7 @@ use marangoni::particles::{Kind, Particles};
 use marangoni::{Simulation, SphError, VecD};
 
 fn water(c0: f64, mu: f64) -> FluidProps {
-    FluidProps { name: "water".into(), rho0: 1000.0, c0, gamma: 7.0, mu, p_background: 0.0 }
+    FluidProps { name: "water".into(), rho0: 1000.0, c0, gamma: 7.0, mu, p_background: 0.0, thermal: None }
 }
 
 /// A periodic 2D box of n×n particles with a smooth shear wave plus a small deterministic

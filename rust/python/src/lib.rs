@@ -1,5 +1,7 @@
 //! Thin pyo3 binding of the marangoni engine: conversion, validation, GIL release. No physics.
-use marangoni::config::{ArtificialViscosity, Cfl, Config, FluidProps, Formulation, Interface, KernelKind, SmoothingMode, WallSlip};
+use marangoni::config::{ArtificialViscosity, Cfl, Config, EnergyTerms, FluidProps, Formulation, Interface, KernelKind, SmoothingMode, WallSlip};
+use marangoni::materials::{PropertyLaw, ThermalProps};
+use marangoni::particles::WallThermal;
 use marangoni::neighbors::Domain;
 use marangoni::particles::{Kind, Particles};
 use marangoni::{Dim, DimOps, Real, Simulation as Engine, SphError, VecD};
@@ -48,6 +50,45 @@ fn check_keys(d: &Bound<'_, PyDict>, allowed: &[&str], ctx: &str) -> PyResult<()
     Ok(())
 }
 
+/// A property: a number, or a law dict {"law": ..., ...}.
+fn opt_law(d: &Bound<'_, PyDict>, key: &str, ctx: &str) -> PyResult<Option<PropertyLaw>> {
+    let Some(v) = d.get_item(key)? else { return Ok(None) };
+    if v.is_none() {
+        return Ok(None);
+    }
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(Some(PropertyLaw::Constant(x)));
+    }
+    let law = v.cast_into::<PyDict>().map_err(|_| PyTypeError::new_err(format!("{ctx}{key}: a number or a law table")))?;
+    let c = format!("{ctx}{key}.");
+    let name: String = req(&law, "law", &c)?;
+    let out = match name.as_str() {
+        "constant" => {
+            check_keys(&law, &["law", "value"], &c)?;
+            PropertyLaw::Constant(req(&law, "value", &c)?)
+        }
+        "linear" => {
+            check_keys(&law, &["law", "value", "slope", "T_ref"], &c)?;
+            PropertyLaw::Linear { value: req(&law, "value", &c)?, slope: req(&law, "slope", &c)?, t_ref: req(&law, "T_ref", &c)? }
+        }
+        "table" => {
+            check_keys(&law, &["law", "T", "values"], &c)?;
+            PropertyLaw::Table { t: req(&law, "T", &c)?, v: req(&law, "values", &c)? }
+        }
+        "paper_viscosity" | "poiseuille" => {
+            check_keys(&law, &["law", "mu0"], &c)?;
+            PropertyLaw::PaperViscosity { mu0: req(&law, "mu0", &c)? }
+        }
+        "quadratic" => {
+            check_keys(&law, &["law", "c0", "c1", "c2"], &c)?;
+            PropertyLaw::Quadratic { c0: req(&law, "c0", &c)?, c1: req(&law, "c1", &c)?, c2: req(&law, "c2", &c)? }
+        }
+        other => return Err(bad(&format!("{ctx}{key}.law").replace("config.", ""), other, "one of constant, linear, table, paper_viscosity, quadratic")),
+    };
+    out.validate(&format!("{ctx}{key}").replace("config.", "")).map_err(to_py)?;
+    Ok(Some(out))
+}
+
 fn vec_d<const D: usize>(v: &[f64], field: &str) -> PyResult<VecD<D>> {
     if v.len() != D {
         return Err(bad(field, format!("{v:?}"), &format!("a list of {D} numbers")));
@@ -58,7 +99,7 @@ fn vec_d<const D: usize>(v: &[f64], field: &str) -> PyResult<VecD<D>> {
 fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     check_keys(
         c,
-        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled", "neighbor_skin"],
+        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled", "neighbor_skin", "energy", "energy_terms"],
         "config.",
     )?;
     let dom: Bound<PyDict> = req(c, "domain", "config.")?;
@@ -78,14 +119,27 @@ fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     for (k, f) in fl.iter().enumerate() {
         let f = f.cast_into::<PyDict>().map_err(|_| PyTypeError::new_err(format!("config.fluids[{k}] must be a dict")))?;
         let ctx = format!("config.fluids[{k}].");
-        check_keys(&f, &["name", "density", "sound_speed", "gamma", "viscosity", "background_pressure"], &ctx)?;
+        check_keys(&f, &["name", "density", "sound_speed", "gamma", "viscosity", "background_pressure", "conductivity", "heat_capacity", "heat_source"], &ctx)?;
+        let viscosity = opt_law(&f, "viscosity", &ctx)?.unwrap_or(PropertyLaw::Constant(0.0));
+        let mu = viscosity.eval(293.15);
+        let conductivity = opt_law(&f, "conductivity", &ctx)?;
+        let heat_capacity = opt_law(&f, "heat_capacity", &ctx)?;
+        let thermal = match (conductivity, heat_capacity) {
+            (Some(k), Some(cp)) => Some(ThermalProps { viscosity: viscosity.clone(), conductivity: k, heat_capacity: cp, heat_source: opt(&f, "heat_source", &ctx)?.unwrap_or(0.0) }),
+            (None, None) => None,
+            _ => return Err(PyValueError::new_err(format!("{ctx}conductivity and {ctx}heat_capacity must be given together"))),
+        };
+        if thermal.is_none() && !viscosity.is_constant() {
+            return Err(PyValueError::new_err(format!("{ctx}viscosity: a temperature law needs conductivity and heat_capacity (the energy equation)")));
+        }
         fluids.push(FluidProps {
             name: opt(&f, "name", &ctx)?.unwrap_or_else(|| format!("fluid{k}")),
             rho0: req(&f, "density", &ctx)?,
             c0: req(&f, "sound_speed", &ctx)?,
             gamma: opt(&f, "gamma", &ctx)?.unwrap_or(7.0),
-            mu: opt(&f, "viscosity", &ctx)?.unwrap_or(0.0),
+            mu,
             p_background: opt(&f, "background_pressure", &ctx)?.unwrap_or(0.0),
+            thermal,
         });
     }
     let mut cfg = Config::new(domain, fluids);
@@ -121,13 +175,14 @@ fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
         };
     }
     if let Some(cf) = opt::<Bound<PyDict>>(c, "cfl", "config.")? {
-        check_keys(&cf, &["acoustic", "viscous", "force", "capillary"], "config.cfl.")?;
+        check_keys(&cf, &["acoustic", "viscous", "force", "capillary", "thermal"], "config.cfl.")?;
         let d = Cfl::default();
         cfg.cfl = Cfl {
             acoustic: opt(&cf, "acoustic", "config.cfl.")?.unwrap_or(d.acoustic),
             viscous: opt(&cf, "viscous", "config.cfl.")?.unwrap_or(d.viscous),
             force: opt(&cf, "force", "config.cfl.")?.unwrap_or(d.force),
             capillary: opt(&cf, "capillary", "config.cfl.")?.unwrap_or(d.capillary),
+            thermal: opt(&cf, "thermal", "config.cfl.")?.unwrap_or(d.thermal),
         };
     }
     cfg.dt_fixed = opt(c, "dt", "config.")?;
@@ -147,13 +202,27 @@ fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
         for (k, it) in list.iter().enumerate() {
             let it = it.cast_into::<PyDict>().map_err(|_| PyTypeError::new_err(format!("config.interfaces[{k}] must be a dict")))?;
             let ctx = format!("config.interfaces[{k}].");
-            check_keys(&it, &["fluids", "tension"], &ctx)?;
+            check_keys(&it, &["fluids", "tension", "dtension_dT", "T_ref"], &ctx)?;
             let fl: Vec<u32> = req(&it, "fluids", &ctx)?;
             if fl.len() != 2 {
                 return Err(bad(&format!("interfaces[{k}].fluids"), format!("{fl:?}"), "two fluid indices"));
             }
-            cfg.interfaces.push(Interface { a: fl[0], b: fl[1], sigma: req(&it, "tension", &ctx)? });
+            cfg.interfaces.push(Interface {
+                a: fl[0],
+                b: fl[1],
+                sigma: req(&it, "tension", &ctx)?,
+                dsigma_dt: opt(&it, "dtension_dT", &ctx)?.unwrap_or(0.0),
+                t_ref: opt(&it, "T_ref", &ctx)?.unwrap_or(0.0),
+            });
         }
+    }
+    cfg.energy = opt(c, "energy", "config.")?.unwrap_or(false);
+    if let Some(et) = opt::<Bound<PyDict>>(c, "energy_terms", "config.")? {
+        check_keys(&et, &["pressure_work", "viscous_dissipation"], "config.energy_terms.")?;
+        cfg.energy_terms = EnergyTerms {
+            pressure_work: opt(&et, "pressure_work", "config.energy_terms.")?.unwrap_or(false),
+            viscous_dissipation: opt(&et, "viscous_dissipation", "config.energy_terms.")?.unwrap_or(false),
+        };
     }
     if let Some(v) = opt(c, "neighbor_skin", "config.")? {
         cfg.neighbor_skin = v;
@@ -188,7 +257,7 @@ fn array_f64(d: &Bound<'_, PyDict>, key: &str, n: Option<usize>, cols: usize) ->
 }
 
 fn parse_particles<const D: usize>(d: &Bound<'_, PyDict>) -> PyResult<Particles<D>> {
-    check_keys(d, &["position", "velocity", "mass", "density", "h", "phase", "kind"], "particles.")?;
+    check_keys(d, &["position", "velocity", "mass", "density", "h", "phase", "kind", "temperature", "wall_thermal", "wall_flux", "wall_normal"], "particles.")?;
     let (n, x) = array_f64(d, "position", None, D)?.ok_or_else(|| PyValueError::new_err("missing required key particles.position"))?;
     let mut p = Particles::<D>::with_len(n);
     for i in 0..n {
@@ -202,6 +271,26 @@ fn parse_particles<const D: usize>(d: &Bound<'_, PyDict>) -> PyResult<Particles<
     for (key, field) in [("mass", &mut p.mass), ("density", &mut p.rho), ("h", &mut p.h)] {
         let (_, vals) = array_f64(d, key, Some(n), 1)?.ok_or_else(|| PyValueError::new_err(format!("missing required key particles.{key}")))?;
         *field = vals;
+    }
+    if let Some((_, t)) = array_f64(d, "temperature", Some(n), 1)? {
+        p.temperature = t;
+    }
+    if let Some((_, q)) = array_f64(d, "wall_flux", Some(n), 1)? {
+        p.wall_flux = q;
+    }
+    if let Some((_, nv)) = array_f64(d, "wall_normal", Some(n), D)? {
+        for i in 0..n {
+            p.wall_normal[i] = VecD::<D>::from_iterator(nv[i * D..(i + 1) * D].iter().copied());
+        }
+    }
+    if let Some(obj) = d.get_item("wall_thermal")? {
+        let wt: Vec<i64> = obj.extract().map_err(|_| PyTypeError::new_err("particles.wall_thermal: expected an integer array"))?;
+        if wt.len() != n {
+            return Err(bad("particles.wall_thermal", format!("length {}", wt.len()), &format!("length {n}")));
+        }
+        for (i, &k) in wt.iter().enumerate() {
+            p.wall_thermal[i] = u8::try_from(k).ok().and_then(WallThermal::from_code).ok_or_else(|| bad(&format!("particles.wall_thermal[{i}]"), k, "0 (adiabatic), 1 (fixed) or 2 (flux)"))?;
+        }
     }
     if let Some(obj) = d.get_item("phase")? {
         let ph: Vec<i64> = obj.extract().map_err(|_| PyTypeError::new_err("particles.phase: expected an integer array"))?;
@@ -275,6 +364,13 @@ where
         "h" => scalar_field(py, sim, &p.h),
         "phase" => scalar_field(py, sim, &p.phase),
         "colour" => scalar_field(py, sim, &p.colour),
+        "temperature" => scalar_field(py, sim, &p.temperature),
+        "conductivity" => scalar_field(py, sim, &p.conductivity),
+        "heat_capacity" => scalar_field(py, sim, &p.heat_capacity),
+        "viscosity" => scalar_field(py, sim, &p.mu),
+        "temperature_gradient" => vec_field(py, sim, &p.grad_t)?,
+        "marangoni" => vec_field(py, sim, &p.marangoni)?,
+        "surface_acceleration" => vec_field(py, sim, &p.a_surface)?,
         "curvature" => scalar_field(py, sim, &p.curvature),
         "normal" => vec_field(py, sim, &p.normal)?,
         "surface_delta" => {
@@ -285,7 +381,7 @@ where
             let k: Vec<u8> = p.kind.iter().map(|k| *k as u8).collect();
             scalar_field(py, sim, &k)
         }
-        other => return Err(PyValueError::new_err(format!("unknown field {other:?}; known: position, velocity, acceleration, density, pressure, mass, h, phase, kind, colour, normal, curvature, surface_delta"))),
+        other => return Err(PyValueError::new_err(format!("unknown field {other:?}; known: position, velocity, acceleration, density, pressure, mass, h, phase, kind, colour, normal, curvature, surface_delta, temperature, conductivity, heat_capacity, viscosity, temperature_gradient, marangoni, surface_acceleration"))),
     })
 }
 
@@ -297,6 +393,19 @@ where
     let d = PyDict::new(arr.py());
     d.set_item(name, arr)?;
     let cols = if matches!(name, "position" | "velocity") { D } else { 1 };
+    if name == "temperature" {
+        let d2 = PyDict::new(arr.py());
+        d2.set_item(name, arr)?;
+        let Some((_, vals)) = array_f64(&d2, name, Some(n), 1)? else { unreachable!() };
+        if !vals.iter().all(|v| v.is_finite() && *v > 0.0) {
+            return Err(bad(name, "entries not finite or <= 0", "absolute temperatures > 0 K"));
+        }
+        let p = sim.particles_mut();
+        for k in 0..n {
+            p.temperature[k] = vals[p.id[k] as usize];
+        }
+        return Ok(());
+    }
     let Some((_, vals)) = array_f64(&d, name, Some(n), cols)? else { unreachable!() };
     if !vals.iter().all(|v| v.is_finite()) {
         return Err(bad(name, "non-finite entries", "finite values"));
@@ -423,6 +532,10 @@ impl Simulation {
         self.get_field(py, "kind")
     }
     #[getter]
+    fn temperature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get_field(py, "temperature")
+    }
+    #[getter]
     fn colour<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         self.get_field(py, "colour")
     }
@@ -506,6 +619,7 @@ impl Simulation {
         d.set_item("neighbors", t.neighbors)?;
         d.set_item("rates", t.rates)?;
         d.set_item("interface", t.interface)?;
+        d.set_item("energy", t.energy)?;
         d.set_item("integrate", t.integrate)?;
         d.set_item("steps", t.steps)?;
         Ok(d)

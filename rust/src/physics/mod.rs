@@ -10,6 +10,7 @@ use crate::neighbors::{Domain, NeighborList};
 use crate::particles::Particles;
 
 pub mod continuity;
+pub mod heat;
 pub mod momentum;
 pub mod multiphase;
 pub mod surface_tension;

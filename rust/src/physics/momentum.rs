@@ -32,8 +32,7 @@ where
             return;
         }
         let (xi, vi, rhoi, hi, fi) = (p.x[i], p.v[i], p.rho[i], p.h[i], p.f_gradh[i]);
-        let fluid_i = ctx.fluid(i);
-        let mui = fluid_i.mu;
+        let mui = p.mu[i];
         let pri = fi * p.p[i] / (rhoi * rhoi);
         let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
         let mut acc = VecD::<D>::zeros();
@@ -71,7 +70,7 @@ where
                     acc += viscosity_morris1997(mj, 2.0 * mui, rhoi, rhoj, &rij, r2, hbar, &gw, &vij_ghost);
                 }
             } else {
-                let mu_sum = mui + ctx.fluid(j).mu;
+                let mu_sum = mui + p.mu[j];
                 if mu_sum > 0.0 {
                     acc += viscosity_morris1997(mj, mu_sum, rhoi, rhoj, &rij, r2, hbar, &gw, &vij);
                 }

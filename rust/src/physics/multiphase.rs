@@ -55,7 +55,7 @@ where
         let (xi, vi, rhoi, pi, hi, mi) = (p.x[i], p.v[i], p.rho[i], p.p[i], p.h[i], p.mass[i]);
         let vol_i = mi / rhoi;
         let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
-        let mui = ctx.fluid(i).mu;
+        let mui = p.mu[i];
         let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
         let mut acc = VecD::<D>::zeros();
         for &j in ctx.nbrs.neighbors(i) {
@@ -77,7 +77,7 @@ where
             let (vj, eta) = if p.kind[j] == Kind::Wall {
                 (if no_slip { Some(p.v_ghost[j]) } else { None }, mui)
             } else {
-                let muj = ctx.fluid(j).mu;
+                let muj = p.mu[j];
                 (Some(p.v[j]), if mui + muj > 0.0 { 2.0 * mui * muj / (mui + muj) } else { 0.0 })
             };
             if let Some(vj) = vj {

@@ -11,7 +11,7 @@ use crate::config::Interface;
 use crate::dim::{Dim, DimOps};
 use crate::kernel::Kernel;
 use crate::particles::Kind;
-use crate::{Real, VecD};
+use crate::{MatD, Real, VecD};
 use rayon::prelude::*;
 
 #[inline(always)]
@@ -43,24 +43,57 @@ where
 
 /// Colour gradient n_i = Σ_j (m_j/ρ_j)(c̄_j − c̄_i) ∇_iW_ij (paper eq 14); the difference form
 /// vanishes exactly in uniform regions whatever the particle disorder.
-pub fn colour_gradient<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, colour: &[Real], normal: &mut [VecD<D>])
+///
+/// With `grad_t`, the same sweep also gives the temperature gradient with the kernel-gradient
+/// correction of Bonet & Lok (1999): ∇T_i = (M_iᵀ)⁻¹ Σ_j V_j (T_j − T_i) ∇_iW_ij with
+/// M_i = Σ_j V_j (x_j − x_i) ⊗ ∇_iW_ij, exact for linear T on any particle arrangement (the
+/// Marangoni stress hangs on small tangential gradients, so first-order consistency matters).
+/// Where M_i is near-singular the uncorrected sum is kept.
+pub fn colour_gradient<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, colour: &[Real], normal: &mut [VecD<D>], grad_t: Option<&mut [VecD<D>]>)
 where
     Dim<D>: DimOps,
 {
     let p = ctx.p;
-    normal.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ni)| {
-        let (xi, hi, ci) = (p.x[i], p.h[i], colour[i]);
+    let sweep = |i: usize, with_t: bool| -> (VecD<D>, VecD<D>) {
+        let (xi, hi, ci, ti) = (p.x[i], p.h[i], colour[i], p.temperature[i]);
+        let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         let mut n = VecD::<D>::zeros();
+        let mut gt = VecD::<D>::zeros();
+        let mut m = MatD::<D>::zeros();
         for &j in ctx.nbrs.neighbors(i) {
             let j = j as usize;
             let dc = colour[j] - ci;
-            if dc != 0.0 {
-                let rij = ctx.domain.min_image(xi - p.x[j]);
-                n += K::grad(&rij, rij.norm(), hi) * (volume(ctx, j) * dc);
+            if dc == 0.0 && !with_t {
+                continue;
+            }
+            let rij = ctx.domain.min_image(xi - p.x[j]);
+            let r2 = rij.norm_squared();
+            if r2 >= support2 {
+                continue;
+            }
+            let vj = volume(ctx, j);
+            let gw = K::grad(&rij, r2.sqrt(), hi);
+            n += gw * (vj * dc);
+            if with_t {
+                gt += gw * (vj * (p.temperature[j] - ti));
+                m -= (rij * vj) * gw.transpose();
             }
         }
-        *ni = n;
-    });
+        if with_t {
+            if let Some(inv) = m.transpose().try_inverse().filter(|inv| inv.abs().max() < 10.0) {
+                gt = inv * gt;
+            }
+        }
+        (n, gt)
+    };
+    match grad_t {
+        Some(gt) => normal.par_iter_mut().zip(gt.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (ni, gi))| {
+            (*ni, *gi) = sweep(i, true);
+        }),
+        None => normal.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ni)| {
+            *ni = sweep(i, false).0;
+        }),
+    }
 }
 
 /// Curvature κ_i = −(∇·n̂)_i = Σ_j min(N_i, N_j) (m_j/ρ_j)(n̂_i − n̂_j)·∇_iW_ij (paper eq 16),
@@ -99,22 +132,40 @@ where
     });
 }
 
-/// Adds the CSF acceleration σ κ_i n_i / ρ̂ (paper eqs 9–10 with δ = |n|) to fluid particles
-/// of the interface's two fluids that carry a reliable normal. ρ̂ is the particle's density,
-/// or with `density_scaled` the mean reference density of the two fluids (Brackbill et al.
-/// 1992's density-scaled δ), so that the light phase is not over-accelerated.
-pub fn add_csf_acceleration<const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, density_scaled: bool, a: &mut [VecD<D>]) {
+/// The surface-tension acceleration of every fluid particle of the interface's two fluids that
+/// carries a reliable normal, written to `a_surface` (zero elsewhere) and the tangential
+/// stress to `marangoni`:
+///
+/// a_s = [σ(T_i) κ_i n̂_i + (I − n̂_i n̂_i) σ_T ∇T_i] |n_i| / ρ̂   (paper eqs 9–10 with δ = |n|,
+/// plus the Marangoni part of Brackbill et al. 1992, DESIGN §3).
+///
+/// ρ̂ is the particle's density, or with `density_scaled` the mean reference density of the two
+/// fluids (Brackbill et al. 1992's density-scaled δ), so that the light phase is not
+/// over-accelerated. With σ varying both parts are needed: the normal part alone puts a net
+/// force of order π|σ_T| G R on a drop; the closed interface is force-free only with both.
+pub fn surface_acceleration<const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, density_scaled: bool, a_surface: &mut [VecD<D>], marangoni: &mut [VecD<D>]) {
     let p = ctx.p;
     let rho_mean = 0.5 * (ctx.cfg.fluids[it.a as usize].rho0 + ctx.cfg.fluids[it.b as usize].rho0);
-    a.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ai)| {
+    let thermal = ctx.cfg.energy;
+    a_surface.par_iter_mut().zip(marangoni.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (ai, mi))| {
+        *ai = VecD::<D>::zeros();
+        *mi = VecD::<D>::zeros();
         if p.kind[i] != Kind::Fluid || (p.phase[i] != it.a && p.phase[i] != it.b) {
             return;
         }
         let n = p.normal[i];
-        if n.norm() <= threshold / p.h[i] {
+        let delta = n.norm();
+        if delta <= threshold / p.h[i] {
             return;
         }
         let rho = if density_scaled { rho_mean } else { p.rho[i] };
-        *ai += n * (it.sigma * p.curvature[i] / rho);
+        let sigma = if thermal { it.sigma_at(p.temperature[i]) } else { it.sigma };
+        *ai = n * (sigma * p.curvature[i] / rho);
+        if it.dsigma_dt != 0.0 {
+            let nh = n / delta;
+            let grad_sigma = p.grad_t[i] * it.dsigma_dt;
+            *mi = grad_sigma - nh * nh.dot(&grad_sigma);
+            *ai += *mi * (delta / rho);
+        }
     });
 }

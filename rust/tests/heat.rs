@@ -1,0 +1,84 @@
+//! Energy equation and Marangoni-gradient checks.
+use marangoni::config::{Config, FluidProps, Interface};
+use marangoni::materials::{PropertyLaw, ThermalProps};
+use marangoni::neighbors::Domain;
+use marangoni::particles::{Kind, Particles};
+use marangoni::{Simulation, VecD};
+
+fn fluid(name: &str, k: f64) -> FluidProps {
+    FluidProps {
+        name: name.into(),
+        rho0: 1000.0,
+        c0: 1.0,
+        gamma: 7.0,
+        mu: 1e-2,
+        p_background: 0.0,
+        thermal: Some(ThermalProps { viscosity: PropertyLaw::Constant(1e-2), conductivity: PropertyLaw::Constant(k), heat_capacity: PropertyLaw::Constant(4000.0), heat_source: 0.0 }),
+    }
+}
+
+/// n×n periodic box, jittered lattice, two fluids split at x = L/2, temperature `t(x)`.
+fn boxed(n: usize, t: impl Fn(&VecD<2>) -> f64, k2: f64, interface: Option<Interface>) -> Simulation<2> {
+    let dx = 1e-3;
+    let l = n as f64 * dx;
+    let domain = Domain::new(VecD::<2>::zeros(), VecD::<2>::new(l, l), [true, true]).unwrap();
+    let mut cfg = Config::new(domain, vec![fluid("a", 0.6), fluid("b", k2)]);
+    cfg.energy = true;
+    cfg.interfaces = interface.into_iter().collect();
+    let mut p = Particles::<2>::with_len(n * n);
+    let mut s: u64 = 99;
+    for i in 0..n {
+        for j in 0..n {
+            let k = i * n + j;
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let jit = ((s % 1000) as f64 / 1000.0 - 0.5) * 0.2 * dx;
+            p.x[k] = VecD::<2>::new((i as f64 + 0.5) * dx + jit, (j as f64 + 0.5) * dx - 0.5 * jit);
+            p.mass[k] = 1000.0 * dx * dx;
+            p.rho[k] = 1000.0;
+            p.h[k] = 1.3 * dx;
+            p.kind[k] = Kind::Fluid;
+            p.phase[k] = if p.x[k][0] < 0.5 * l { 0 } else { 1 };
+            p.temperature[k] = t(&p.x[k]);
+        }
+    }
+    Simulation::new(cfg, p).unwrap()
+}
+
+#[test]
+fn conduction_conserves_thermal_energy_across_a_conductivity_jump() {
+    let mut sim = boxed(24, |x| if x[1] < 0.012 { 300.0 } else { 340.0 }, 2.4, None);
+    let energy = |s: &Simulation<2>| -> f64 { let p = s.particles(); (0..p.len()).map(|i| p.mass[i] * p.heat_capacity[i] * p.temperature[i]).sum() };
+    let e0 = energy(&sim);
+    let spread0 = 40.0;
+    for _ in 0..200 {
+        sim.step().unwrap();
+    }
+    let p = sim.particles();
+    let (tmin, tmax) = p.temperature.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &t| (a.min(t), b.max(t)));
+    assert!(tmax - tmin < spread0, "conduction did nothing: spread {}", tmax - tmin);
+    let rel = (energy(&sim) - e0).abs() / e0;
+    assert!(rel < 1e-13, "thermal energy drift {rel:e}");
+}
+
+#[test]
+fn corrected_temperature_gradient_is_exact_for_a_linear_field() {
+    let g = VecD::<2>::new(300.0, -120.0); // K/m
+    let it = Interface { a: 0, b: 1, sigma: 0.01, dsigma_dt: -1e-4, t_ref: 300.0 };
+    let mut sim = boxed(30, |x| 300.0 + g.dot(x), 0.6, Some(it));
+    sim.limits().unwrap(); // computes the rates
+    let p = sim.particles();
+    let l = 0.03;
+    let mut checked = 0;
+    for i in 0..p.len() {
+        // away from the periodic seam, where the linear field jumps
+        let x = p.x[i];
+        if x[0] > 0.006 && x[0] < l - 0.006 && x[1] > 0.006 && x[1] < l - 0.006 && p.normal[i].norm() > 0.0 {
+            let err = (p.grad_t[i] - g).norm() / g.norm();
+            assert!(err < 1e-9, "particle {i}: grad T {:?} vs {:?}", p.grad_t[i], g);
+            checked += 1;
+        }
+    }
+    assert!(checked > 20, "only {checked} interface particles checked");
+}
