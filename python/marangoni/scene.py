@@ -55,6 +55,12 @@ PERIODIC_MIN_SUPPORTS = 3
 MAX_PARTICLES = 50_000_000
 #: Sound speed = SOUND_SPEED_FACTOR x velocity scale (Mach 0.1, density variation ~1 %).
 SOUND_SPEED_FACTOR = 10.0
+#: With an interface every phase gets rho c^2 >= CAPILLARY_SOUND_SPEED_FACTOR^2 sigma / R:
+#: the Laplace pressure sigma / R then compresses the drop by 1/225 = 0.44 %.  The factor 10
+#: of the velocity rule gives exactly 1 % at rest plus the start-up waves on top, above the
+#: 1 % target, and in the static-drop validation a softer fluid also disorders the
+#: particles near the interface (curvature 5-15 % high at R = 20 dx, docs/validation.md).
+CAPILLARY_SOUND_SPEED_FACTOR = 15.0
 
 Vector = Sequence[float]
 VelocityLike = Union[None, Vector, Callable[[np.ndarray], np.ndarray]]
@@ -289,10 +295,14 @@ class Scene:
         continuous where the phases meet at their reference density.  K is the smallest
         stiffness that keeps the density variation near 1 % (Morris, Fox & Zhu 1997) in
         every phase: ``c_heavy = 10 U`` in the heaviest phase (U the velocity scale) and,
-        with an interface, ``rho0_k c_k^2 >= 100 sigma_max / R`` in every phase, i.e.
-        ``c_k >= 10 sqrt(sigma / (rho0_k R))``.  The heaviest phase thus gets
-        ``c = 10 max(U, sqrt(sigma / (rho_heavy R)))`` and a phase n times lighter a sound
-        speed sqrt(n) times larger.  See :meth:`resolved_fluids`.
+        with an interface, ``rho0_k c_k^2 >= 225 sigma_max / R`` in every phase, i.e.
+        ``c_k >= 15 sqrt(sigma / (rho0_k R))`` (:data:`CAPILLARY_SOUND_SPEED_FACTOR`: the
+        Laplace pressure compresses a phase by at most 0.44 %).  The heaviest phase thus
+        gets ``c = max(10 U, 15 sqrt(sigma / (rho_heavy R)))`` and a phase n times lighter a
+        sound speed sqrt(n) times larger.  Using rho_min in the capillary term for the
+        heaviest phase as well would make the light phase sqrt(rho_max/rho_min) times
+        stiffer than needed (32x smaller time steps at ratio 1000).  See
+        :meth:`resolved_fluids`.
     """
 
     def __init__(
@@ -711,14 +721,14 @@ class Scene:
 
     def stiffness(self, lat: _Lattice | None = None) -> float:
         """Common rho0 c0^2 [Pa] of the fluids with a default sound speed (see the class
-        docstring): max(rho_heavy (10 U)^2, 100 sigma_max / R)."""
+        docstring): max(rho_heavy (10 U)^2, 225 sigma_max / R)."""
         lat = lat if lat is not None else self._lattice()
         scale = self._velocity_scale(lat)
         heavy = max(f.density for f in self.fluids)
         k = heavy * (SOUND_SPEED_FACTOR * scale) ** 2
         if self.interfaces:
             sigma = max(i.tension for i in self.interfaces)
-            k = max(k, SOUND_SPEED_FACTOR**2 * sigma / self.capillary_length())
+            k = max(k, CAPILLARY_SOUND_SPEED_FACTOR**2 * sigma / self.capillary_length())
         return k
 
     def resolved_fluids(self, lat: _Lattice | None = None) -> list[Fluid]:
@@ -727,7 +737,7 @@ class Scene:
         A fluid without ``sound_speed`` gets ``c_k = sqrt(K / rho0_k)`` with the common
         stiffness K of :meth:`stiffness`, so all such phases share rho0 c0^2 (and the Tait B
         when their gammas agree): the heaviest phase gets ``10 x`` the velocity scale (or
-        ``10 sqrt(sigma / (rho_heavy R))`` with an interface), lighter ones more.
+        ``15 sqrt(sigma / (rho_heavy R))`` with an interface, if larger), lighter ones more.
         """
         lat = lat if lat is not None else self._lattice()
         out = []

@@ -16,7 +16,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .scene import Box, Fluid, Scene
+from .scene import Box, Disk, Fluid, Scene
 
 
 def _count_fluid(sim: Any) -> int:
@@ -131,11 +131,447 @@ def run_hydrostatic(resolution: int = 30, variant: str = "fixed", threads: int =
             "max_speed_over_sqrt_gH": diag["max_speed"] / math.sqrt(g * height), "density_variation": diag["density_variation"]}
 
 
-VALIDATIONS: dict[str, tuple[Callable[..., dict[str, Any]], tuple[int, ...], str]] = {
+# ---------------------------------------------------------------------------------------
+# Surface tension: shared set-up (non-dimensional: unit periodic box, sigma = 1)
+# ---------------------------------------------------------------------------------------
+
+#: Unit periodic box, drop radius R = 0.25 L, sigma = 1, outer density 1.
+SURFACE = {"length": 1.0, "radius": 0.25, "sigma": 1.0, "rho_out": 1.0}
+#: density ratio -> (drop density, drop viscosity, outer viscosity).
+#: Ratio 1: mu = 0.05, Laplace number La = sigma rho D / mu^2 = 200.
+#: Ratio 1000 (water-in-air-like): mu_drop = 1 (La = 500 in the drop), mu_out = 0.01
+#: (viscosity ratio 100).
+DROP_FLUIDS = {1: (1.0, 0.05, 0.05), 1000: (1000.0, 1.0, 0.01)}
+FORMULATION_NAMES = ("paper", "hu_adams")
+#: Background pressure of both phases, in units of sigma / R: keeps the outer phase's pressure
+#: positive next to the interface, which the CSF force pulls on; it lowers the spurious
+#: speed about 3x at R = 12-20 dx (docs/validation.md).  Larger values (5 sigma / R) bias
+#: dp upwards by 20-35 %: the background term of the paper's momentum equation does not
+#: vanish on the disordered interface band.
+SURFACE_BACKGROUND_PRESSURE = 1.0
+
+
+def parse_variant(variant: str | None) -> tuple[int, str]:
+    """``"ratio1"``, ``"ratio1000"``, optionally ``"/hu_adams"`` (or ``"/paper"``); a bare
+    formulation name means ratio 1.  Returns ``(density_ratio, formulation)``."""
+    ratio, form = 1, "paper"
+    for part in (variant or "ratio1").replace("-", "/").split("/"):
+        if part.startswith("ratio"):
+            try:
+                ratio = int(part[5:])
+            except ValueError:
+                raise ValueError(f"variant = {variant!r}: density ratio must be an integer, e.g. ratio1000") from None
+        elif part in FORMULATION_NAMES:
+            form = part
+        elif part not in ("", "fixed"):
+            raise ValueError(f"variant = {variant!r}: must look like 'ratio1', 'ratio1000', 'ratio1000/hu_adams'")
+    if ratio not in DROP_FLUIDS:
+        raise ValueError(f"variant = {variant!r}: density ratio must be one of {sorted(DROP_FLUIDS)}")
+    return ratio, form
+
+
+def _variant_name(ratio: int, formulation: str) -> str:
+    return f"ratio{ratio}" + ("" if formulation == "paper" else f"/{formulation}")
+
+
+def _two_phase_scene(resolution: int, ratio: int, formulation: str, threads: int, inner: Any,
+                     mu: tuple[float, float] | None = None, background_pressure: float | None = None,
+                     **scene_kw: Any) -> Scene:
+    """Outer fluid filling the unit periodic box and a drop (the interface's second fluid,
+    colour 1, so its curvature is positive) in ``inner``; dx = R / resolution."""
+    L, R, sigma = SURFACE["length"], SURFACE["radius"], SURFACE["sigma"]
+    rho_d, mu_d, mu_o = DROP_FLUIDS[ratio]
+    if mu is not None:
+        mu_d, mu_o = mu
+    dx = R / resolution
+    scene = Scene(dim=2, dx=dx, domain_min=[0.0, 0.0], domain_max=[L, L], periodic=[True, True],
+                  formulation=formulation, threads=threads, **scene_kw)
+    pb = SURFACE_BACKGROUND_PRESSURE * sigma / R if background_pressure is None else background_pressure
+    scene.add_fluid(Fluid("outer", density=SURFACE["rho_out"], viscosity=mu_o, background_pressure=pb))
+    scene.add_fluid(Fluid("drop", density=rho_d, viscosity=mu_d, background_pressure=pb))
+    scene.add_region("outer", Box([0.0, 0.0], [L, L]))
+    scene.add_region("drop", inner)
+    scene.add_interface(("outer", "drop"), sigma)
+    return scene
+
+
+def _advance(core: Any, t: float) -> int:
+    steps = 0
+    while core.time < t * (1 - 1e-12):
+        steps += int(core.run_until(t))
+    return steps
+
+
+def _periodic_offsets(pos: np.ndarray, center: np.ndarray, length: float) -> np.ndarray:
+    d = pos - center
+    return d - length * np.round(d / length)
+
+
+def _drop_center(pos: np.ndarray, drop: np.ndarray, length: float) -> np.ndarray:
+    """Centroid of the drop particles on a periodic box (circular mean per axis)."""
+    ang = 2 * np.pi * pos[drop] / length
+    return (np.arctan2(np.sin(ang).mean(axis=0), np.cos(ang).mean(axis=0)) % (2 * np.pi)) * length / (2 * np.pi)
+
+
+def laplace_jump(core: Any, drop_phase: int, radius: float, length: float = 1.0) -> float:
+    """Mean fluid pressure at r < 0.5 R minus that at r > 1.5 R about the drop centroid
+    (the interface zone, a few h wide, is left out)."""
+    fluid = core.kind == 0
+    pos, pr = core.position, core.pressure
+    drop = fluid & (core.phase == drop_phase)
+    r = np.linalg.norm(_periodic_offsets(pos, _drop_center(pos, drop, length), length), axis=1)
+    inside, outside = fluid & (r < 0.5 * radius), fluid & (r > 1.5 * radius)
+    return float(pr[inside].mean() - pr[outside].mean())
+
+
+def _cubic_w2d(r: np.ndarray, h: float) -> np.ndarray:
+    q = r / h
+    w = np.where(q < 1, 1 - 1.5 * q**2 + 0.75 * q**3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
+    return w * 10.0 / (7.0 * np.pi * h * h)
+
+
+def interface_radii(pos: np.ndarray, is_drop: np.ndarray, center: np.ndarray, h: float, length: float,
+                    r_lo: float, r_hi: float, n_theta: int = 72) -> np.ndarray:
+    """Radius of the 0.5 iso-line of the Shepard-interpolated phase indicator along
+    ``n_theta`` rays from ``center`` (2D; the drop's interface as a continuous curve)."""
+    rel = _periodic_offsets(pos, center, length)
+    ind = is_drop.astype(float)
+    radii = np.empty(n_theta)
+    rs = np.arange(r_lo, r_hi, h / 8)
+    for k, th in enumerate(np.linspace(0, 2 * np.pi, n_theta, endpoint=False)):
+        pts = np.outer(rs, [math.cos(th), math.sin(th)])
+        near = np.abs(rel @ np.array([-math.sin(th), math.cos(th)])) < 2 * h
+        near &= (rel @ np.array([math.cos(th), math.sin(th)])) > r_lo - 2 * h
+        d = np.linalg.norm(pts[:, None, :] - rel[None, near, :], axis=2)
+        w = _cubic_w2d(d, h)
+        c = (w @ ind[near]) / np.maximum(w.sum(axis=1), 1e-300)
+        below = np.flatnonzero(c < 0.5)
+        if len(below) == 0 or below[0] == 0:
+            radii[k] = np.nan
+            continue
+        j = below[0]
+        radii[k] = rs[j - 1] + (c[j - 1] - 0.5) / (c[j - 1] - c[j]) * (rs[j] - rs[j - 1])
+    return radii
+
+
+def effective_curvature(core: Any) -> float:
+    """The |n|-weighted mean engine curvature, sum kappa |n| V / sum |n| V: the curvature the
+    CSF force sigma kappa n integrates to across the interface band (1/R for a circle)."""
+    if not hasattr(core, "curvature"):
+        return math.nan
+    w = core.surface_delta * core.mass / core.density
+    return float(np.sum(core.curvature * w) / max(np.sum(w), 1e-300))
+
+
+def _max_viscosity(ratio: int) -> float:
+    return max(DROP_FLUIDS[ratio][1:])
+
+
+# ---------------------------------------------------------------------------------------
+# Static droplet: Laplace pressure jump (2D: dp = sigma / R) and spurious currents
+# ---------------------------------------------------------------------------------------
+
+#: Simulated time per density ratio.  Ratio 1: 2.3 = 18 capillary times sqrt(rho R^3/sigma),
+#: about 10^4 steps at R = 12 dx (the issue's boundedness horizon).  Ratio 1000: 6 = 1.5
+#: capillary times of the heavy drop, whose sound waves (c = 0.95) cross it ~10 times.
+STATIC_T_END = {1: 2.3, 1000: 6.0}
+#: Pressure samples per unit time: the box's acoustic mode (c_outer / L = 30 Hz at ratio 1)
+#: rings for long, so dp is a time average over many samples per acoustic period.
+STATIC_SAMPLE_RATE = 200.0
+
+
+def run_static_droplet(resolution: int = 15, variant: str = "ratio1", threads: int = 0, t_end: float | None = None,
+                       samples: int | None = None, dt: float | None = None, dt_override: bool = False,
+                       background_pressure: float | None = None) -> dict[str, Any]:
+    """A circular drop (R = 0.25 L, sigma = 1) at rest in a periodic box.  Reference:
+    Laplace, 2D dp = sigma / R (physics-references §3.1).  ``error`` is |dp - sigma/R| / (sigma/R)
+    with dp the mean pressure at r < 0.5 R minus that at r > 1.5 R, time-averaged over the last
+    half of the run (after the start-up waves), sampled ``STATIC_SAMPLE_RATE`` times per unit time.  Spurious currents: max |v| over that window,
+    also as the capillary number mu_max |v| / sigma; ``spurious_growth`` compares the last
+    quarter's max |v| with the second quarter's (bounded: ~1 or below)."""
+    ratio, form = parse_variant(variant)
+    R, sigma, L = SURFACE["radius"], SURFACE["sigma"], SURFACE["length"]
+    scene = _two_phase_scene(resolution, ratio, form, threads, Disk([0.5 * L, 0.5 * L], R), dt=dt, dt_override=dt_override,
+                             background_pressure=background_pressure)
+    sim = scene.build()
+    core = sim.core
+    t_end = t_end if t_end is not None else STATIC_T_END[ratio]
+    samples = samples or max(int(STATIC_SAMPLE_RATE * t_end), 40)
+    times = np.linspace(t_end / samples, t_end, samples)
+    t0 = time.perf_counter()
+    steps = 0
+    dp, vmax, dvar, kap = [], [], [], []
+    for t in times:
+        steps += _advance(core, t)
+        dp.append(laplace_jump(core, 1, R, L))
+        kap.append(effective_curvature(core))
+        d = core.diagnostics()
+        vmax.append(d["max_speed"])
+        dvar.append(d["density_variation"])
+    wall_s = time.perf_counter() - t0
+    window = slice(samples // 2, samples)
+    dp_mean = float(np.mean(dp[window]))
+    ref = sigma / R
+    q = samples // 4
+    spurious = float(np.max(vmax[window]))
+    lim = core.dt_limits()
+    return {"case": "static-droplet", "variant": _variant_name(ratio, form), "resolution": resolution,
+            "particles": int(core.n_particles), "steps": steps, "wall_s": wall_s, "error": abs(dp_mean - ref) / ref,
+            "dp": dp_mean, "dp_ref": ref, "dp_std": float(np.std(dp[window])), "density_ratio": ratio, "formulation": form,
+            "t_end": t_end, "spurious_speed": spurious, "spurious_ca": spurious * _max_viscosity(ratio) / sigma,
+            "spurious_growth": float(np.max(vmax[-q:]) / max(np.max(vmax[q:2 * q]), 1e-300)),
+            "density_variation": float(np.max(dvar[window])), "dt": min(v for k, v in lim.items() if k not in ("dt", "binding")),
+            "binding_limit": lim["binding"], "dt_capillary": lim.get("capillary"),
+            "kappa_eff_R": float(np.mean(kap[window])) * R, "background_pressure": scene.fluids[0].background_pressure}
+
+
+# ---------------------------------------------------------------------------------------
+# Square droplet relaxing to a circle
+# ---------------------------------------------------------------------------------------
+
+#: Square of side 2 R0 (R0 = 0.25) of the same density as the outer fluid; by area
+#: conservation R_eq = 2 R0 / sqrt(pi) = 0.2821, dp_eq = sigma / R_eq (physics-references
+#: §3.2).  mu = 0.1: La = sigma rho (2 R_eq) / mu^2 = 56, strongly damped relaxation.
+SQUARE = {"mu": 0.1, "t_end": 1.0, "samples": 100}
+
+
+def run_square_droplet(resolution: int = 15, variant: str = "ratio1", threads: int = 0, t_end: float | None = None,
+                       samples: int | None = None) -> dict[str, Any]:
+    """A square drop relaxing to a circle.  ``resolution`` = particles across R0 (half the
+    side).  ``error`` is |dp - sigma/R_eq| / (sigma/R_eq) at the end (mean over the last 20 %
+    of the run); ``circularity`` = (max - min) / mean radius of the 0.5 colour iso-line;
+    ``ke_ratio`` = the largest kinetic energy of the last 10 % of the run over its peak."""
+    ratio, form = parse_variant(variant)
+    R0, sigma, L = SURFACE["radius"], SURFACE["sigma"], SURFACE["length"]
+    r_eq = 2 * R0 / math.sqrt(math.pi)
+    mu = SQUARE["mu"]
+    scene = _two_phase_scene(resolution, ratio, form, threads, Box([0.5 - R0, 0.5 - R0], [0.5 + R0, 0.5 + R0]),
+                             mu=(mu, mu), length_scale=r_eq)
+    sim = scene.build()
+    core = sim.core
+    t_end = t_end if t_end is not None else SQUARE["t_end"]
+    samples = samples or SQUARE["samples"]
+    times = np.linspace(t_end / samples, t_end, samples)
+    t0 = time.perf_counter()
+    steps = 0
+    ke, dp, dvar = [], [], []
+    for t in times:
+        steps += _advance(core, t)
+        d = core.diagnostics()
+        ke.append(d["kinetic_energy"])
+        dvar.append(d["density_variation"])
+        dp.append(laplace_jump(core, 1, r_eq, L) if t >= 0.8 * t_end else math.nan)
+    wall_s = time.perf_counter() - t0
+    pos, fluid = core.position, core.kind == 0
+    drop = fluid & (core.phase == 1)
+    center = _drop_center(pos, drop, L)
+    radii = interface_radii(pos[fluid], drop[fluid], center, scene.h, L, 0.5 * r_eq, 1.5 * r_eq)
+    dp_mean = float(np.nanmean(dp))
+    ref = sigma / r_eq
+    ke = np.asarray(ke)
+    tail = max(samples // 10, 1)
+    return {"case": "square-droplet", "variant": _variant_name(ratio, form), "resolution": resolution,
+            "particles": int(core.n_particles), "steps": steps, "wall_s": wall_s, "error": abs(dp_mean - ref) / ref,
+            "dp": dp_mean, "dp_ref": ref, "r_eq": r_eq, "mean_radius": float(np.nanmean(radii)),
+            "circularity": float((np.nanmax(radii) - np.nanmin(radii)) / np.nanmean(radii)),
+            "radius_rms": float(np.nanstd(radii) / np.nanmean(radii)),
+            "ke_peak": float(ke.max()), "ke_ratio": float(ke[-tail:].max() / ke.max()),
+            "t_ke_peak": float(times[int(ke.argmax())]), "density_variation": float(np.max(dvar[samples // 2:])),
+            "formulation": form, "t_end": t_end}
+
+
+# ---------------------------------------------------------------------------------------
+# Oscillating droplet, mode 2
+# ---------------------------------------------------------------------------------------
+
+#: R(theta) = R (1 + eps cos 2 theta), eps = 0.05; densities 1 / 1; La = 1000 (mu = 0.0224).
+OSCILLATION = {"eps": 0.05, "mode": 2, "laplace": 1000.0, "periods": 3.0, "samples_per_period": 40}
+
+
+def lamb_period_2d(n: int, sigma: float, rho_in: float, rho_out: float, radius: float) -> float:
+    """Inviscid period of mode n of a 2D drop: omega^2 = (n^3 - n) sigma / ((rho_in + rho_out) R^3)
+    (Lamb; Basilisk src/test/oscillation.c; physics-references §3.3)."""
+    return 2 * math.pi / math.sqrt((n**3 - n) * sigma / ((rho_in + rho_out) * radius**3))
+
+
+def fit_damped_cosine(t: np.ndarray, y: np.ndarray) -> dict[str, float]:
+    """Least-squares fit of y = e^(-g t) (a cos w t + b sin w t) + c0 + c1 t: linear in
+    (a, b, c0, c1), a shrinking grid search in (w, g).  Returns w, g, amplitude, rms."""
+    t = np.asarray(t, float)
+    y = np.asarray(y, float)
+    yd = y - np.polyval(np.polyfit(t, y, 1), t)
+    cross = t[:-1][np.sign(yd[:-1]) * np.sign(yd[1:]) < 0]
+    if len(cross) >= 2:
+        w0 = math.pi * (len(cross) - 1) / (cross[-1] - cross[0])
+    else:
+        w0 = 2 * math.pi / (t[-1] - t[0])
+
+    def solve(w: float, g: float) -> tuple[float, np.ndarray]:
+        e = np.exp(-g * t)
+        A = np.column_stack([e * np.cos(w * t), e * np.sin(w * t), np.ones_like(t), t])
+        coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+        r = A @ coef - y
+        return float(r @ r), coef
+
+    w_lo, w_hi, g_lo, g_hi = 0.5 * w0, 1.5 * w0, 0.0, w0
+    best = (math.inf, w0, 0.0)
+    for _ in range(8):
+        for w in np.linspace(w_lo, w_hi, 25):
+            for g in np.linspace(g_lo, g_hi, 25):
+                rss, _ = solve(w, g)
+                if rss < best[0]:
+                    best = (rss, w, g)
+        _, w, g = best
+        dw, dg = (w_hi - w_lo) / 6, (g_hi - g_lo) / 6
+        w_lo, w_hi, g_lo, g_hi = w - dw, w + dw, max(g - dg, -0.5 * w0), g + dg
+    rss, coef = solve(best[1], best[2])
+    return {"omega": best[1], "gamma": best[2], "amplitude": float(math.hypot(coef[0], coef[1])),
+            "rms": math.sqrt(rss / len(t)), "omega_guess": w0}
+
+
+def drop_anisotropy(core: Any, drop_phase: int = 1, length: float = 1.0) -> float:
+    """(Sxx - Syy) / (Sxx + Syy) of the drop particles' second moments about their centroid:
+    for R (1 + eps cos 2 theta) it is ~eps, and it oscillates at the mode-2 frequency."""
+    pos = core.position
+    drop = (core.kind == 0) & (core.phase == drop_phase)
+    rel = _periodic_offsets(pos[drop], _drop_center(pos, drop, length), length)
+    sxx, syy = float(np.sum(rel[:, 0] ** 2)), float(np.sum(rel[:, 1] ** 2))
+    return (sxx - syy) / (sxx + syy)
+
+
+def run_oscillating_droplet(resolution: int = 15, variant: str = "ratio1", threads: int = 0,
+                            periods: float | None = None) -> dict[str, Any]:
+    """A drop R (1 + eps cos 2 theta) released from rest.  The anisotropy of its second moments
+    is fitted with a damped cosine e^(-g t) cos(w_d t) (plus a linear drift); the natural
+    period 2 pi / sqrt(w_d^2 + g^2) is compared with the 2D Lamb period (``error``; the damped
+    period is ``error_damped``).  ``decay`` = mean |A| over the last period / over the first."""
+    ratio, form = parse_variant(variant)
+    p = OSCILLATION
+    R, sigma, L = SURFACE["radius"], SURFACE["sigma"], SURFACE["length"]
+    rho_d = DROP_FLUIDS[ratio][0]
+    rho_o = SURFACE["rho_out"]
+    mu = math.sqrt(sigma * rho_d * 2 * R / p["laplace"])
+    eps, n = p["eps"], int(p["mode"])
+    period = lamb_period_2d(n, sigma, rho_d, rho_o, R)
+    scene = _two_phase_scene(resolution, ratio, form, threads, Disk([0.5 * L, 0.5 * L], R * (1 + eps)), mu=(mu, mu),
+                             length_scale=R)
+    config, particles = scene.arrays()
+    rel = particles["position"] - 0.5 * L
+    theta = np.arctan2(rel[:, 1], rel[:, 0])
+    fluid = particles["kind"] == 0
+    inside = np.linalg.norm(rel, axis=1) <= R * (1 + eps * np.cos(n * theta))
+    phase = np.where(fluid & inside, 1, np.where(fluid, 0, particles["phase"])).astype(np.uint32)
+    rho0 = np.array([f["density"] for f in config["fluids"]])
+    particles.update(phase=phase, density=rho0[phase], mass=rho0[phase] * scene.dx**2)
+    from .simulation import Simulation
+
+    sim = Simulation(config, particles, case_text=f"# oscillating droplet, {variant}, resolution {resolution}\n")
+    core = sim.core
+    periods = periods or p["periods"]
+    t_end = periods * period
+    samples = int(round(periods * p["samples_per_period"]))
+    times = np.linspace(0.0, t_end, samples + 1)
+    t0 = time.perf_counter()
+    steps = 0
+    aniso = []
+    dvar = []
+    for t in times:
+        if t > 0:
+            steps += _advance(core, t)
+        aniso.append(drop_anisotropy(core, 1, L))
+        dvar.append(core.diagnostics()["density_variation"])
+    wall_s = time.perf_counter() - t0
+    aniso = np.asarray(aniso)
+    fit = fit_damped_cosine(times, aniso)
+    w_d, g = fit["omega"], fit["gamma"]
+    t_nat = 2 * math.pi / math.sqrt(w_d**2 + g**2)
+    t_damped = 2 * math.pi / w_d
+    spp = p["samples_per_period"]
+    detr = aniso - np.polyval(np.polyfit(times, aniso, 1), times)
+    first, last = np.abs(detr[:spp]).mean(), np.abs(detr[-spp:]).mean()
+    return {"case": "oscillating-droplet", "variant": _variant_name(ratio, form), "resolution": resolution,
+            "particles": int(core.n_particles), "steps": steps, "wall_s": wall_s,
+            "error": abs(t_nat - period) / period, "error_damped": abs(t_damped - period) / period,
+            "period": t_nat, "period_damped": t_damped, "period_ref": period, "damping_rate": g,
+            "damping_rate_lamb_vacuum": 4 * mu / rho_d / R**2, "amplitude": fit["amplitude"],
+            "initial_anisotropy": float(aniso[0]), "decay": float(last / first), "fit_rms": fit["rms"],
+            "density_variation": float(np.max(dvar)), "laplace_number": p["laplace"], "formulation": form}
+
+
+# ---------------------------------------------------------------------------------------
+# Stability edge: fixed dt at multiples of the capillary limit
+# ---------------------------------------------------------------------------------------
+
+STABILITY_FACTORS = (0.5, 1.0, 2.0, 4.0)
+STABILITY_VARIANTS = ("ratio1", "ratio1000", "ratio1000/hu_adams")
+#: Steps per run (the 0.5 x run covers the same simulated time in twice as many steps).
+STABILITY_STEPS = 1000
+#: A run is "bounded" while max |v| stays below this fraction of the outer sound speed.
+STABILITY_SPEED_LIMIT = 0.1
+
+
+def run_stability_edge(resolution: int = 12, variant: str | None = None, threads: int = 0,
+                       factors: tuple[float, ...] = STABILITY_FACTORS, steps: int = STABILITY_STEPS) -> list[dict[str, Any]]:
+    """The static droplet with a fixed dt = factor x the capillary limit (``dt_override``),
+    for each variant (default: ratio 1 paper, ratio 1000 paper and hu_adams).  One row per run:
+    ``status`` is ``stable`` (finite, max |v| below 0.1 c_outer), ``unbounded`` (finite but
+    faster), or ``unstable`` (the engine stopped with InstabilityError: ``message``).
+    ``error`` is the Laplace error of a stable run, else None.  The reference time for all
+    factors is ``steps`` x the capillary limit."""
+    from .errors import InstabilityError
+
+    variants = [variant] if variant else list(STABILITY_VARIANTS)
+    R, sigma, L = SURFACE["radius"], SURFACE["sigma"], SURFACE["length"]
+    rows = []
+    for v in variants:
+        ratio, form = parse_variant(v)
+        probe = _two_phase_scene(resolution, ratio, form, threads, Disk([0.5, 0.5], R)).build()
+        limits = probe.dt_limits()
+        dt_cap = limits["capillary"]
+        c_out = probe.config["fluids"][0]["sound_speed"]
+        for f in factors:
+            scene = _two_phase_scene(resolution, ratio, form, threads, Disk([0.5, 0.5], R), dt=f * dt_cap, dt_override=True)
+            core = scene.build().core
+            t0 = time.perf_counter()
+            status, message, err, vmax = "stable", "", None, math.nan
+            try:
+                core.step(int(round(steps / f)))
+                d = core.diagnostics()
+                vmax = d["max_speed"]
+                finite = all(np.all(np.isfinite(getattr(core, k))) for k in ("position", "velocity", "pressure", "density"))
+                if not finite:
+                    status, message = "unstable", "non-finite state without an InstabilityError (engine bug)"
+                elif vmax > STABILITY_SPEED_LIMIT * c_out:
+                    status = "unbounded"
+                else:
+                    err = abs(laplace_jump(core, 1, R, L) - sigma / R) / (sigma / R)
+            except InstabilityError as exc:
+                status, message = "unstable", str(exc)
+            rows.append({"case": "stability-edge", "variant": _variant_name(ratio, form), "resolution": resolution,
+                         "particles": int(core.n_particles), "steps": int(core.step_count),
+                         "wall_s": time.perf_counter() - t0, "error": err, "dt_factor": f, "dt": f * dt_cap,
+                         "dt_capillary": dt_cap, "dt_acoustic": limits["acoustic"], "dt_viscous": limits["viscous"],
+                         "status": status, "message": message, "max_speed": vmax, "time": float(core.time)})
+    return rows
+
+
+VALIDATIONS: dict[str, tuple[Callable[..., Any], tuple[int, ...], str]] = {
     "hydrostatic": (run_hydrostatic, (20, 30, 40), "water column at rest in a walled tank: p = rho g depth"),
     "poiseuille": (run_poiseuille, (15, 30, 45), "body-force-driven channel flow from rest vs the series solution"),
+    "static-droplet": (run_static_droplet, (10, 15, 20), "2D drop at rest: Laplace dp = sigma/R, spurious currents"),
+    "square-droplet": (run_square_droplet, (10, 15, 20), "square drop relaxing to a circle: shape, dp = sigma/R_eq, KE decay"),
+    "oscillating-droplet": (run_oscillating_droplet, (10, 15, 20), "mode-2 drop oscillation: period vs 2D Lamb"),
+    "stability-edge": (run_stability_edge, (12,), "static drop at dt = 0.5..4 x the capillary limit: bounded or InstabilityError"),
 }
-
+#: Variants run by ``marangoni validate NAME`` without ``--variant``.
+DEFAULT_VARIANTS: dict[str, tuple[str | None, ...]] = {
+    "hydrostatic": ("fixed",),
+    "poiseuille": ("fixed",),
+    "static-droplet": ("ratio1", "ratio1/hu_adams", "ratio1000", "ratio1000/hu_adams"),
+    "square-droplet": ("ratio1", "ratio1/hu_adams"),
+    "oscillating-droplet": ("ratio1", "ratio1/hu_adams"),
+    "stability-edge": (None,),
+}
 
 def main(argv: list[str] | None = None) -> int:
     """CLI entry: ``marangoni validate [NAME ...] [--json] [--resolutions N ...] [--variant V]``."""
@@ -143,7 +579,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("names", nargs="*", help=f"validations to run (default: all): {', '.join(VALIDATIONS)}")
     ap.add_argument("--json", action="store_true", help="print a JSON list of rows")
     ap.add_argument("--resolutions", type=int, nargs="+", help="particles across the characteristic length")
-    ap.add_argument("--variant", default="fixed", help="scheme variant: fixed, grad_h, wendland")
+    ap.add_argument("--variant", default=None,
+                    help="scheme variant: fixed, grad_h, wendland (single phase); ratio1, ratio1000, "
+                         "ratio1000/hu_adams (surface tension); default: each validation's own list")
     ap.add_argument("--threads", type=int, default=0)
     args = ap.parse_args(argv)
     names = args.names or list(VALIDATIONS)
@@ -153,14 +591,23 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for n in names:
         fn, default_res, _ = VALIDATIONS[n]
-        for res in args.resolutions or default_res:
-            row = fn(resolution=res, variant=args.variant, threads=args.threads)
-            rows.append(row)
-            if not args.json:
-                print(f"{row['case']:<14} {row['variant']:<9} res={row['resolution']:<4} N={row['particles']:<7} "
-                      f"steps={row['steps']:<7} wall={row['wall_s']:7.2f}s error={row['error']:.3e}", flush=True)
+        variants = [args.variant] if args.variant else list(DEFAULT_VARIANTS.get(n, ("fixed",)))
+        for variant in variants:
+            for res in args.resolutions or default_res:
+                kw: dict[str, Any] = {"resolution": res, "threads": args.threads}
+                if variant is not None:
+                    kw["variant"] = variant
+                out = fn(**kw)
+                for row in out if isinstance(out, list) else [out]:
+                    rows.append(row)
+                    if not args.json:
+                        err = row.get("error")
+                        extra = f" {row['status']} dt={row['dt_factor']}x" if "status" in row else ""
+                        print(f"{row['case']:<20} {row['variant']:<19} res={row['resolution']:<4} N={row['particles']:<7} "
+                              f"steps={row['steps']:<7} wall={row['wall_s']:7.2f}s "
+                              f"error={'-' if err is None else format(err, '.3e')}{extra}", flush=True)
     if args.json:
-        json.dump(rows, sys.stdout, indent=1)
+        json.dump(rows, sys.stdout, indent=1, default=float)
         print()
     return 0
 
