@@ -16,6 +16,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .errors import InstabilityError
 from .scene import Box, Disk, Fluid, Scene
 
 
@@ -516,10 +517,9 @@ def run_stability_edge(resolution: int = 12, variant: str | None = None, threads
     for each variant (default: ratio 1 paper, ratio 1000 paper and hu_adams).  One row per run:
     ``status`` is ``stable`` (finite, max |v| below 0.1 c_outer), ``unbounded`` (finite but
     faster), or ``unstable`` (the engine stopped with InstabilityError: ``message``).
-    ``error`` is the Laplace error of a stable run, else None.  The reference time for all
-    factors is ``steps`` x the capillary limit."""
-    from .errors import InstabilityError
-
+    ``error`` is None (this check has no reference value); ``laplace_error_unsettled`` is the
+    Laplace error of a stable run at its end, before the pressure has settled.  Every run
+    covers the same simulated time, ``steps`` x the capillary limit."""
     variants = [variant] if variant else list(STABILITY_VARIANTS)
     R, sigma, L = SURFACE["radius"], SURFACE["sigma"], SURFACE["length"]
     rows = []
@@ -549,7 +549,8 @@ def run_stability_edge(resolution: int = 12, variant: str | None = None, threads
                 status, message = "unstable", str(exc)
             rows.append({"case": "stability-edge", "variant": _variant_name(ratio, form), "resolution": resolution,
                          "particles": int(core.n_particles), "steps": int(core.step_count),
-                         "wall_s": time.perf_counter() - t0, "error": err, "dt_factor": f, "dt": f * dt_cap,
+                         "wall_s": time.perf_counter() - t0, "error": None, "laplace_error_unsettled": err,
+                         "dt_factor": f, "dt": f * dt_cap,
                          "dt_capillary": dt_cap, "dt_acoustic": limits["acoustic"], "dt_viscous": limits["viscous"],
                          "status": status, "message": message, "max_speed": vmax, "time": float(core.time)})
     return rows
@@ -597,14 +598,20 @@ def main(argv: list[str] | None = None) -> int:
                 kw: dict[str, Any] = {"resolution": res, "threads": args.threads}
                 if variant is not None:
                     kw["variant"] = variant
-                out = fn(**kw)
+                t0 = time.perf_counter()
+                try:
+                    out = fn(**kw)
+                except InstabilityError as exc:  # a failed validation is a row, not a crash
+                    out = {"case": n, "variant": variant or "", "resolution": res, "particles": None, "steps": None,
+                           "wall_s": time.perf_counter() - t0, "error": None, "failed": f"InstabilityError: {exc}"}
                 for row in out if isinstance(out, list) else [out]:
                     rows.append(row)
                     if not args.json:
                         err = row.get("error")
                         extra = f" {row['status']} dt={row['dt_factor']}x" if "status" in row else ""
-                        print(f"{row['case']:<20} {row['variant']:<19} res={row['resolution']:<4} N={row['particles']:<7} "
-                              f"steps={row['steps']:<7} wall={row['wall_s']:7.2f}s "
+                        extra += f" FAILED: {row['failed']}" if "failed" in row else ""
+                        print(f"{row['case']:<20} {row['variant']:<19} res={row['resolution']:<4} N={row['particles']!s:<7} "
+                              f"steps={row['steps']!s:<7} wall={row['wall_s']:7.2f}s "
                               f"error={'-' if err is None else format(err, '.3e')}{extra}", flush=True)
     if args.json:
         json.dump(rows, sys.stdout, indent=1, default=float)
