@@ -150,14 +150,11 @@ def test_unknown_table_and_cfl_key():
 
 
 def test_reserved_keys_are_refused_not_ignored():
-    text, line = insert_after(BASE, 'name = "water"', "conductivity = 0.6")
-    with pytest.raises(CaseError, match="not supported by this version") as err:
+    # heat-transfer keys are implemented now (tests/test_thermal.py); wetting is not yet
+    text, line = insert_after(BASE, 'side = "bottom"', "contact_angle = 90.0")
+    with pytest.raises(CaseError, match=r"wall\[\d\]\.contact_angle: not supported by this version") as err:
         load_case_text(text, "c.toml")
     assert err.value.line == line
-    text = BASE + '\n[[interface]]\nfluids = ["water", "oil"]\ntension = 0.03\ndtension_dT = -1.0e-4\n'
-    with pytest.raises(CaseError, match=r"interface\[0\]\.dtension_dT: not supported by this version") as err:
-        load_case_text(text, "c.toml")
-    assert err.value.line == len(text.splitlines())
 
 
 @pytest.mark.parametrize(
@@ -174,7 +171,7 @@ def test_reserved_keys_are_refused_not_ignored():
         ("periodic =", "periodic = [1, 0]", "domain.periodic", "booleans"),
         ("density = 800.0", "density = 0.0", "fluid[1].density", "> 0"),
         ("viscosity = 5.0e-3", "viscosity = -5.0e-3", "fluid[1].viscosity", ">= 0"),
-        ("viscosity = 5.0e-3", 'viscosity = { law = "poiseuille", mu0 = 5.92e-3 }', "fluid[1].viscosity", "not supported"),
+        ("viscosity = 5.0e-3", 'viscosity = { law = "arrhenius", mu0 = 5.92e-3 }', "fluid[1].viscosity", "must be one of"),
         ('fluid = "oil"', 'fluid = "air"', "region[1].fluid", "water, oil"),
         ("velocity = [0.0, 0.1]", "velocity = [0.0]", "region[1].velocity", "list of 2"),
         ('side = "bottom"', 'side = "front"', "wall[0].side", "left"),

@@ -209,7 +209,7 @@ def test_case_round_trip_keeps_interfaces():
         ("tension = 0.5", "tension = -0.5", "interface[0].tension", "must be > 0"),
         ("tension = 0.5", 'tension = "high"', "interface[0].tension", "must be a number"),
         ("tension = 0.5", "tension = 0.5\ntemperature = 3.0", "interface[0].temperature", "unknown key"),
-        ("tension = 0.5", "tension = 0.5\nT_ref = 293.0", "interface[0].T_ref", "not supported by this version"),
+        ("tension = 0.5", "tension = 0.5\nT_ref = -1.0", "interface[0].T_ref", "must be >= 0"),
         ('formulation = "hu_adams"', 'formulation = "adami"', "simulation.formulation", "must be one of"),
         ("csf_threshold = 1.0e-3", "csf_threshold = 0.0", "simulation.csf_threshold", "must be >"),
         ("cfl = { capillary = 0.2 }", "cfl = { capillary = 3.0 }", "simulation.cfl.capillary", "<= 1.0"),

@@ -57,9 +57,33 @@ A case file holds one scene and its run options, in SI units::
     fluids = ["oil", "water"]
     tension = 0.03           # sigma [N/m]
 
-Keys of the full case format that this version does not implement yet (``conductivity``,
-interface ``dtension_dT``, wall ``thermal``, ...) are refused with a message saying so,
-never silently ignored.
+Heat transfer (:mod:`marangoni.thermal`; the energy equation is on when a fluid has a
+conductivity, or with ``energy = true`` in [simulation], beside ``pressure_work`` and
+``viscous_dissipation``, both false by default)::
+
+    [[fluid]]
+    viscosity = { law = "paper_viscosity", mu0 = 1.79e-3 }   # alias "poiseuille"; or a number,
+                             # { law = "constant", value }, { law = "linear", value, slope, T_ref },
+                             # { law = "table", T = [...], values = [...] }, { law = "quadratic", c0, c1, c2 }
+    conductivity = 0.6       # k [W/(m K)], number or law
+    heat_capacity = 4180.0   # c_p [J/(kg K)], number or law
+    heat_source = 0.0        # Q [W/m^3]
+
+    [[region]]
+    temperature = 293.0      # [K], or { profile = "linear", value, gradient = [..], origin = [..] }
+
+    [[wall]]
+    thermal = "fixed"        # "adiabatic" (default), "fixed" or "flux"
+    temperature = 300.0      # fixed walls: [K], or { profile = "sinusoidal", mean, amplitude,
+                             # wavelength, axis = 0, origin = 0.0 } or a linear profile
+    flux = 100.0             # flux walls: heat flux INTO the fluid [W/m^2]
+
+    [[interface]]
+    dtension_dT = -1.0e-4    # sigma_T [N/(m K)]: sigma = tension + dtension_dT (T - T_ref)
+    T_ref = 293.0            # [K]
+
+Keys of the full case format that this version does not implement yet (``contact_angle``,
+``cap`` shapes, buffers) are refused with a message saying so, never silently ignored.
 """
 
 from __future__ import annotations
@@ -74,6 +98,16 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .thermal import (
+    CASE_FLUID_KEYS,
+    CASE_INTERFACE_KEYS,
+    CASE_SIMULATION_KEYS,
+    CASE_WALL_KEYS,
+    case_fluid,
+    case_property,
+    case_temperature,
+    case_wall,
+)
 from .scene import (
     CFL_MAX,
     DEFAULT_CFL,
@@ -102,15 +136,12 @@ SCHEMES: dict[str, dict[str, Any]] = {
 #: Part of the case format (DESIGN §6) but not implemented in this version.
 RESERVED = {
     "": {"buffer": "inflow/outflow buffers"},
-    "fluid": {"conductivity": "heat conduction", "heat_capacity": "the energy equation"},
+    "fluid": {},
     "region": {},
-    "wall": {"thermal": "wall thermal conditions", "contact_angle": "wetting", "temperature": "wall temperatures"},
+    "wall": {"contact_angle": "wetting"},
     "simulation": {"restart": "restart"},
     "domain": {},
-    "interface": {
-        "dtension_dT": "temperature-dependent surface tension (Marangoni stress)",
-        "T_ref": "temperature-dependent surface tension (Marangoni stress)",
-    },
+    "interface": {},
 }
 
 
@@ -272,13 +303,13 @@ class _Reader:
 SIMULATION_KEYS = (
     "dim", "dx", "t_end", "output_every", "scheme", "h_factor", "kernel", "smoothing", "artificial_viscosity",
     "density_diffusion", "velocity_scale", "hydrostatic", "wall_layers", "wall_slip", "threads", "dt", "dt_override", "cfl", "max_wall_s",
-    "formulation", "csf_threshold", "length_scale",
+    "formulation", "csf_threshold", "length_scale", *CASE_SIMULATION_KEYS,
 )
 DOMAIN_KEYS = ("min", "max", "periodic", "gravity")
-FLUID_KEYS = ("name", "density", "viscosity", "sound_speed", "gamma", "background_pressure")
+FLUID_KEYS = ("name", "density", "viscosity", "sound_speed", "gamma", "background_pressure", *CASE_FLUID_KEYS)
 REGION_KEYS = ("fluid", "shape", "velocity", "temperature")
-WALL_KEYS = ("side", "slip", "velocity")
-INTERFACE_KEYS = ("fluids", "tension")
+WALL_KEYS = ("side", "slip", "velocity", *CASE_WALL_KEYS)
+INTERFACE_KEYS = ("fluids", "tension", *CASE_INTERFACE_KEYS)
 TOP_KEYS = ("simulation", "domain", "fluid", "region", "wall", "interface")
 
 
@@ -374,6 +405,9 @@ def _parse(text: str, path: str) -> tuple[Scene, dict[str, Any]]:
         kw["csf_threshold"] = num("csf_threshold", lo=0.0, lo_open=True)
     if "length_scale" in sim:
         kw["length_scale"] = num("length_scale", lo=0.0, lo_open=True)
+    for key in CASE_SIMULATION_KEYS:
+        if key in sim:
+            kw[key] = rd.boolean(S, None, [key], sim[key])
 
     # [domain]
     dom = data["domain"]
@@ -406,13 +440,12 @@ def _parse(text: str, path: str) -> tuple[Scene, dict[str, Any]]:
         name = rd.string(F, i, ["name"], fl["name"])
         if any(f.name == name for f in scene.fluids):
             raise rd.fail(F, i, ["name"], f"{name!r} is already used by another [[fluid]]")
-        if isinstance(fl["viscosity"], dict):
-            raise rd.fail(F, i, ["viscosity"], "viscosity laws ({ law = ... }) are not supported by this version; give a number [Pa s]")
         fkw = {
             "name": name,
             "density": rd.number(F, i, ["density"], fl["density"], lo=0.0, lo_open=True),
-            "viscosity": rd.number(F, i, ["viscosity"], fl["viscosity"], lo=0.0),
+            "viscosity": case_property(rd, F, i, "viscosity", fl["viscosity"], lo=0.0),
         }
+        case_fluid(rd, F, i, fl, fkw)
         if "sound_speed" in fl:
             fkw["sound_speed"] = rd.number(F, i, ["sound_speed"], fl["sound_speed"], lo=0.0, lo_open=True)
         if "gamma" in fl:
@@ -459,7 +492,7 @@ def _parse(text: str, path: str) -> tuple[Scene, dict[str, Any]]:
         if "velocity" in rg:
             rkw["velocity"] = rd.vector(R, i, ["velocity"], rg["velocity"], dim)
         if "temperature" in rg:
-            rkw["temperature"] = rd.number(R, i, ["temperature"], rg["temperature"], lo=0.0, lo_open=True)
+            rkw["temperature"] = case_temperature(rd, R, i, rg["temperature"])
         try:
             scene.add_region(fluid, shape, **rkw)
         except ValueError as exc:
@@ -475,8 +508,9 @@ def _parse(text: str, path: str) -> tuple[Scene, dict[str, Any]]:
         side = rd.choice(W, i, ["side"], wl["side"], sides)
         slip = rd.choice(W, i, ["slip"], wl["slip"], list(WALL_SLIP)) if "slip" in wl else None
         velocity = rd.vector(W, i, ["velocity"], wl["velocity"], dim) if "velocity" in wl else None
+        thermal_kw = case_wall(rd, W, i, wl)
         try:
-            scene.add_wall(side, velocity=velocity, slip=slip)
+            scene.add_wall(side, velocity=velocity, slip=slip, **thermal_kw)
         except ValueError as exc:
             raise _scene_error(path, rd.loc.find(W, i, ["side"]), f"wall[{i}]", exc) from None
     if len({w.slip or scene.wall_slip for w in scene.walls}) > 1:
@@ -499,8 +533,9 @@ def _parse(text: str, path: str) -> tuple[Scene, dict[str, Any]]:
         if pair[0] == pair[1]:
             raise rd.fail(I, i, ["fluids"], f"{pair!r} must name two different fluids")
         tension = rd.number(I, i, ["tension"], it["tension"], lo=0.0, lo_open=True)
+        thermal_kw = {k: rd.number(I, i, [k], it[k], lo=0.0 if k == "T_ref" else None) for k in CASE_INTERFACE_KEYS if k in it}
         try:
-            scene.add_interface(pair, tension)
+            scene.add_interface(pair, tension, **thermal_kw)
         except ValueError as exc:
             raise _scene_error(path, rd.loc.find(I, i, ["fluids"]), f"interface[{i}]", exc) from None
     if scene.interfaces and any(f.sound_speed is None for f in scene.fluids):
@@ -597,6 +632,9 @@ def scene_to_toml(scene: Scene, run_options: dict[str, Any] | None = None) -> st
     sim["csf_threshold"] = d["csf_threshold"]
     if d["length_scale"] is not None:
         sim["length_scale"] = d["length_scale"]
+    for key in CASE_SIMULATION_KEYS:
+        if d.get(key) not in (None, False):
+            sim[key] = d[key]
     out = ["# written by marangoni from a Python scene", "[simulation]"]
     out += [f"{k} = {_toml_value(v)}" for k, v in sim.items()]
     out += ["", "[domain]", f"min = {_toml_value(d['domain_min'])}", f"max = {_toml_value(d['domain_max'])}",
@@ -612,6 +650,8 @@ def scene_to_toml(scene: Scene, run_options: dict[str, Any] | None = None) -> st
     for w in d["walls"]:
         out += ["", "[[wall]]", f"side = {_toml_value(w['side'])}"]
         out += [f"{k} = {_toml_value(w[k])}" for k in ("slip", "velocity") if w[k] is not None]
+        out += [f"{k} = {_toml_value(w[k])}" for k in CASE_WALL_KEYS if w.get(k) is not None and w.get(k) != "adiabatic"]
     for it in d["interfaces"]:
         out += ["", "[[interface]]", f"fluids = {_toml_value(it['fluids'])}", f"tension = {_toml_value(it['tension'])}"]
+        out += [f"{k} = {_toml_value(it[k])}" for k in CASE_INTERFACE_KEYS if it.get(k)]
     return "\n".join(out) + "\n"

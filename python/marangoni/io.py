@@ -87,6 +87,7 @@ class RunWriter:
         version: str | None = None,
         mode: str = "w",
         xdmf: bool = True,
+        extra_meta: Mapping[str, Any] | None = None,
     ) -> None:
         self.path = Path(path)
         if self.path.parent and not self.path.parent.exists():
@@ -114,6 +115,8 @@ class RunWriter:
             meta.attrs["created"] = _time.strftime("%Y-%m-%dT%H:%M:%S%z")
             meta.attrs["failed"] = False
             meta.attrs["error"] = ""
+            for key, value in (extra_meta or {}).items():  # e.g. "dimensionless" (thermal.py), JSON
+                meta.attrs[key] = json.dumps(value, default=_json_default)
             self._f.create_group("steps")
             self._f.create_group("diagnostics")
         self.dim = dim
@@ -391,7 +394,7 @@ def load(path: str | os.PathLike) -> Run:
                 value = value.decode()
             if isinstance(value, np.generic):
                 value = value.item()
-            if key in ("options", "run", "scene") and isinstance(value, str):
+            if key in ("options", "run", "scene", "dimensionless") and isinstance(value, str):
                 try:
                     value = json.loads(value) if value else {}
                 except json.JSONDecodeError:

@@ -46,9 +46,9 @@ KERNEL_SUPPORT = {"cubic_spline": 2.0, "wendland_c2": 2.0}
 #: Default safety factors of the time-step limits (DESIGN §5).
 #: The capillary one, dt <= C sqrt(rho_min h^3 / (2 pi sigma_max)), is used only by scenes
 #: with an interface (Morris 2000; Brackbill et al. 1992).
-DEFAULT_CFL = {"acoustic": 0.25, "viscous": 0.125, "force": 0.25, "capillary": 0.25}
+DEFAULT_CFL = {"acoustic": 0.25, "viscous": 0.125, "force": 0.25, "capillary": 0.25, "thermal": 0.125}
 #: Upper bounds of the safety factors (the engine's allowed range).
-CFL_MAX = {"acoustic": 1.0, "viscous": 0.5, "force": 1.0, "capillary": 1.0}
+CFL_MAX = {"acoustic": 1.0, "viscous": 0.5, "force": 1.0, "capillary": 1.0, "thermal": 0.5}
 #: A periodic axis must be at least this many kernel supports long (the cell list's need).
 PERIODIC_MIN_SUPPORTS = 3
 #: Refuse scenes larger than this: almost always a unit mistake in dx or the domain.
@@ -127,23 +127,44 @@ class Fluid:
         scene has an interface, and a common rho0 c0^2 for all phases (see :class:`Scene`).
     gamma: Tait exponent (7 for water-like liquids), in [1, 10].
     background_pressure: constant added to the Tait pressure [Pa].
+    conductivity: k [W/(m K)], a number or a law of T (:mod:`marangoni.thermal`); giving it
+        turns the energy equation on (``None``: no temperature work for this scene).
+    heat_capacity: c_p [J/(kg K)], a number or a law of T (needed with ``conductivity``).
+    heat_source: volumetric source Q [W/m^3] (default 0).
+    ``viscosity`` may also be a law of T (e.g. ``marangoni.PaperViscosity(mu0)``).
     """
 
     name: str
     density: float
-    viscosity: float
+    viscosity: Any
     sound_speed: float | None = None
     gamma: float = 7.0
     background_pressure: float = 0.0
+    conductivity: Any = None
+    heat_capacity: Any = None
+    heat_source: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise _err("fluid.name", self.name, "a non-empty string")
         n = f"fluid '{self.name}'"
         self.density = _positive(f"{n}: density", self.density)
-        self.viscosity = _finite(f"{n}: viscosity", self.viscosity)
-        if self.viscosity < 0.0:
-            raise _err(f"{n}: viscosity", self.viscosity, ">= 0 (dynamic viscosity in Pa s)")
+        from .thermal import Law, as_law
+
+        if isinstance(self.viscosity, (Law, Mapping)):  # a law of temperature (thermal.py)
+            self.viscosity = as_law(self.viscosity, f"{n}: viscosity")
+        else:
+            self.viscosity = _finite(f"{n}: viscosity", self.viscosity)
+            if self.viscosity < 0.0:
+                raise _err(f"{n}: viscosity", self.viscosity, ">= 0 (dynamic viscosity in Pa s)")
+        for prop in ("conductivity", "heat_capacity"):  # numbers or laws; None = no energy equation
+            v = getattr(self, prop)
+            if v is not None:
+                v = as_law(v, f"{n}: {prop}") if isinstance(v, (Law, Mapping)) else _finite(f"{n}: {prop}", v)
+                if not isinstance(v, Law) and (v < 0.0 if prop == "conductivity" else v <= 0.0):
+                    raise _err(f"{n}: {prop}", v, ">= 0 W/(m K)" if prop == "conductivity" else "> 0 J/(kg K)")
+                setattr(self, prop, v)
+        self.heat_source = _finite(f"{n}: heat_source", self.heat_source)
         if self.sound_speed is not None:
             self.sound_speed = _positive(f"{n}: sound_speed", self.sound_speed)
         self.gamma = _finite(f"{n}: gamma", self.gamma)
@@ -215,6 +236,11 @@ class Wall:
     side: str
     velocity: Vector | None = None
     slip: str | None = None
+    #: "adiabatic", "fixed" (``temperature``: K or a function of positions) or "flux"
+    #: (``flux``: heat flux INTO the fluid [W/m^2]); see :mod:`marangoni.thermal`.
+    thermal: str = "adiabatic"
+    temperature: Any = None
+    flux: float | None = None
 
 
 @dataclass
@@ -236,6 +262,9 @@ class Interface:
 
     fluids: tuple[str, str]
     tension: float
+    #: sigma(T) = tension + dtension_dT (T - T_ref): the Marangoni stress (thermal.py).
+    dtension_dT: float = 0.0
+    T_ref: float = 0.0
 
 
 # --------------------------------------------------------------------------------------
@@ -329,6 +358,9 @@ class Scene:
         formulation: str = "paper",
         csf_threshold: float = DEFAULT_CSF_THRESHOLD,
         length_scale: float | None = None,
+        energy: bool | None = None,
+        pressure_work: bool = False,
+        viscous_dissipation: bool = False,
     ) -> None:
         if dim not in (2, 3) or isinstance(dim, bool):
             raise _err("dim", dim, "2 or 3")
@@ -388,6 +420,10 @@ class Scene:
         self.formulation = formulation
         self.csf_threshold = _positive("csf_threshold", csf_threshold)
         self.length_scale = None if length_scale is None else _positive("length_scale", length_scale)
+        #: Energy equation: None = on when any fluid has a conductivity (thermal.energy_on).
+        self.energy = None if energy is None else bool(energy)
+        self.pressure_work = bool(pressure_work)
+        self.viscous_dissipation = bool(viscous_dissipation)
         self.fluids: list[Fluid] = []
         self.regions: list[Region] = []
         self.walls: list[Wall] = []
@@ -491,9 +527,15 @@ class Scene:
         self.regions.append(region)
         return region
 
-    def add_wall(self, side: str | Wall, velocity: Vector | None = None, slip: str | None = None) -> Wall:
-        """Put a dummy-particle wall on ``side`` (see the module docstring for side names)."""
-        wall = side if isinstance(side, Wall) else Wall(side, velocity, slip)
+    def add_wall(self, side: str | Wall, velocity: Vector | None = None, slip: str | None = None,
+                 thermal: str = "adiabatic", temperature: Any = None, flux: float | None = None) -> Wall:
+        """Put a dummy-particle wall on ``side`` (see the module docstring for side names).
+
+        ``thermal``: ``"adiabatic"`` (default), ``"fixed"`` with ``temperature`` [K] (a number,
+        or a function of positions (M, D) -> (M,) such as ``marangoni.Sinusoidal``), or
+        ``"flux"`` with ``flux`` [W/m^2] into the fluid (see :mod:`marangoni.thermal`).
+        """
+        wall = side if isinstance(side, Wall) else Wall(side, velocity, slip, thermal, temperature, flux)
         sides = _side_axes(self.dim)
         label = f"wall[{len(self.walls)}]"
         if wall.side not in sides:
@@ -510,10 +552,14 @@ class Scene:
             if v[axis] != 0.0:
                 raise _err(f"{label}.velocity", list(v), f"tangential to the wall (component {axis} must be 0)")
             wall.velocity = v
+        from .thermal import check_wall
+
+        check_wall(wall, label)
         self.walls.append(wall)
         return wall
 
-    def add_interface(self, fluids: Sequence[Fluid | str], tension: float) -> Interface:
+    def add_interface(self, fluids: Sequence[Fluid | str], tension: float, dtension_dT: float = 0.0,
+                      T_ref: float = 0.0) -> Interface:
         """Surface tension ``tension`` sigma [N/m] between two fluids (names or Fluids).
 
         Each pair of fluids takes at most one interface; the fluids must be added first.
@@ -532,7 +578,10 @@ class Scene:
         for k, other in enumerate(self.interfaces):
             if set(other.fluids) == set(names):
                 raise _err(f"{label}.fluids", list(names), f"a pair without an interface yet (interface[{k}] joins them)")
-        interface = Interface((names[0], names[1]), sigma)
+        interface = Interface((names[0], names[1]), sigma, _finite(f"{label}.dtension_dT", dtension_dT),
+                              _finite(f"{label}.T_ref", T_ref))
+        if interface.T_ref < 0.0:
+            raise _err(f"{label}.T_ref", T_ref, ">= 0 K")
         self.interfaces.append(interface)
         return interface
 
@@ -756,7 +805,8 @@ class Scene:
                         "(sound speed = 10 x velocity scale)",
                     )
                 c = math.sqrt(stiffness / f.density)
-            out.append(Fluid(f.name, f.density, f.viscosity, c, f.gamma, f.background_pressure))
+            out.append(Fluid(f.name, f.density, f.viscosity, c, f.gamma, f.background_pressure,
+                             f.conductivity, f.heat_capacity, f.heat_source))
         return out
 
     def _hydrostatic_density(self, lat: _Lattice, fluids: list[Fluid]) -> np.ndarray:
@@ -850,6 +900,9 @@ class Scene:
                 {"fluids": [index[i.fluids[0]], index[i.fluids[1]]], "tension": i.tension} for i in self.interfaces
             ]
             config["csf_threshold"] = self.csf_threshold
+        from .thermal import apply_config  # energy, property laws, thermal cfl, sigma(T)
+
+        apply_config(self, config, fluids)
         return config
 
     def particles(self) -> dict[str, np.ndarray]:
@@ -875,6 +928,9 @@ class Scene:
         }
         if lat.temperature is not None:
             particles["temperature"] = lat.temperature.astype(np.float64)
+        from .thermal import apply_particles  # wall_thermal, wall_flux, wall_normal, fixed wall T
+
+        apply_particles(self, lat, particles)
         return config, particles
 
     def to_dict(self) -> dict[str, Any]:
@@ -883,6 +939,8 @@ class Scene:
         def vec(v: Any) -> Any:
             if v is None:
                 return None
+            if hasattr(v, "to_config"):  # thermal.Profile
+                return v.to_config()
             if callable(v):
                 return f"<function {getattr(v, '__name__', 'f')}>"
             return np.asarray(v, float).tolist() if not np.isscalar(v) else float(v)
@@ -915,13 +973,19 @@ class Scene:
             "formulation": self.formulation,
             "csf_threshold": self.csf_threshold,
             "length_scale": self.length_scale,
-            "fluids": [vars(f).copy() for f in self.fluids],
+            "fluids": [{k: (v.to_config() if hasattr(v, "to_config") else v) for k, v in vars(f).items()} for f in self.fluids],
             "regions": [
                 {"fluid": r.fluid, "shape": shape(r.shape), "velocity": vec(r.velocity), "temperature": vec(r.temperature)}
                 for r in self.regions
             ],
-            "walls": [{"side": w.side, "velocity": vec(w.velocity), "slip": w.slip} for w in self.walls],
-            "interfaces": [{"fluids": list(i.fluids), "tension": i.tension} for i in self.interfaces],
+            "walls": [{"side": w.side, "velocity": vec(w.velocity), "slip": w.slip, "thermal": w.thermal,
+                       "temperature": w.temperature.to_config() if hasattr(w.temperature, "to_config") else vec(w.temperature),
+                       "flux": w.flux} for w in self.walls],
+            "interfaces": [{"fluids": list(i.fluids), "tension": i.tension, "dtension_dT": i.dtension_dT, "T_ref": i.T_ref}
+                           for i in self.interfaces],
+            "energy": self.energy,
+            "pressure_work": self.pressure_work,
+            "viscous_dissipation": self.viscous_dissipation,
         }
 
     def __repr__(self) -> str:

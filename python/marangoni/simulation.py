@@ -135,6 +135,14 @@ class Simulation:
         #: Diagnostics rows recorded at every output time of :meth:`run`.
         self.history: list[dict[str, Any]] = []
         self._outputs: set[Path] = set()
+        #: Dimensionless groups of a scene with an interface (thermal.dimensionless_groups),
+        #: printed when the first run starts and stored in the output's /meta.
+        self.dimensionless: dict[str, Any] | None = None
+        if scene is not None:
+            from .thermal import scene_groups
+
+            self.dimensionless = scene_groups(scene)
+        self._groups_printed = False
 
     @classmethod
     def from_scene(cls, scene: "Scene") -> "Simulation":
@@ -321,6 +329,11 @@ class Simulation:
             raise ValueError(f"max_wall_s = {max_wall_s!r}: must be > 0 s (or None)")
 
         writer = self._open(output, t_end, every) if output is not None else None
+        if progress and self.dimensionless is not None and not self._groups_printed:
+            from .thermal import format_groups
+
+            sys.stderr.write(format_groups(self.dimensionless) + "\n")
+            self._groups_printed = True
         bar = _Progress(self, t_end, progress)
         wall0 = _time.perf_counter()
         steps0 = self.step_count
@@ -410,6 +423,7 @@ class Simulation:
             run_options=run_options,
             scene=self.scene.to_dict() if self.scene is not None else None,
             mode=mode,
+            extra_meta={"dimensionless": self.dimensionless} if self.dimensionless is not None else None,
         )
         self._outputs.add(key)
         return writer

@@ -1,0 +1,462 @@
+"""Heat-transfer and Marangoni validations: ``marangoni validate NAME [--json]``.
+
+Same row format as :mod:`marangoni.validate` (``case``, ``variant``, ``resolution``,
+``particles``, ``steps``, ``wall_s``, ``error`` plus extras).  :data:`THERMAL_VALIDATIONS`
+maps a name to ``(function, default_resolutions, description)`` and
+:data:`THERMAL_DEFAULT_VARIANTS` lists the variants ``validate NAME`` runs.
+
+References
+    two-slab, wall-conduction: steady 1D conduction (series resistances).
+    pendse-esmaeeli: Pendse & Esmaeeli (2010), Int. J. Thermal Sciences 49, 1147, in the
+        form of Liu, Valocchi, Zhang & Kang (2014), J. Comput. Phys. 256, 334, with the
+        viscosity-ratio dependence derived in shared/notes/physics-references.md §2.
+    drop-migration: 2D analogue of Young, Goldstein & Block (1959),
+        U = -sigma_T G R / (2 (mu_o + mu_d)(1 + k_d/k_o)) (physics-references §1.2).
+
+Wall temperatures
+    Fixed-temperature walls hold the given surface temperature on every dummy layer.
+    With that wall model the effective Dirichlet boundary lies ~0.56 dx outside the wall
+    surface (matches a direct solve of the same discrete equations), which shows up as a
+    first-order error in wall-conduction and pendse-esmaeeli; two-slab with equal slab
+    thicknesses is insensitive to it.  Rows carry ``linearity`` / ``wall_offset_dx`` so the
+    effect is visible.
+"""
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from typing import Any, Callable
+
+import numpy as np
+
+from .scene import Box, Disk, Fluid, Scene
+from .thermal import Sinusoidal
+
+__all__ = ["THERMAL_VALIDATIONS", "THERMAL_DEFAULT_VARIANTS", "pendse_esmaeeli", "ygb_2d_velocity",
+           "run_two_slab", "run_wall_conduction", "run_pendse_esmaeeli", "run_drop_migration"]
+
+
+def _advance(core: Any, t: float) -> int:
+    steps = 0
+    while core.time < t * (1 - 1e-12):
+        steps += int(core.run_until(t))
+    return steps
+
+
+def _build(scene: Scene) -> Any:
+    with warnings.catch_warnings():  # validation units are chosen for speed, not realism
+        warnings.simplefilter("ignore", UserWarning)
+        return scene.build()
+
+
+# ---------------------------------------------------------------------------------------
+# Steady conduction between two fixed-temperature walls
+# ---------------------------------------------------------------------------------------
+
+#: H = 1 mm column, water-like rho c_p, low viscosity (no flow develops: no gravity).
+CONDUCTION = {"height": 1.0e-3, "density": 1000.0, "conductivity": 0.6, "heat_capacity": 4000.0,
+              "viscosity": 1.0e-4, "T_hot": 310.0, "T_cold": 300.0}
+#: Simulated time in units of H^2 / alpha_max (slowest mode decays like exp(-pi^2 t)).
+CONDUCTION_T_END = 1.2
+
+
+def _column_scene(resolution: int, k_lo: float, k_hi: float, cp_lo: float, cp_hi: float, threads: int,
+                  walls: str = "fixed", temperature: Any = None) -> tuple[Scene, dict[str, float]]:
+    p = CONDUCTION
+    H = p["height"]
+    dx = H / resolution
+    width = 8 * dx  # periodic: >= 3 kernel supports
+    alpha = max(k_lo / (p["density"] * cp_lo), k_hi / (p["density"] * cp_hi))
+    h = 1.3 * dx
+    periodic = walls == "fixed"
+    scene = Scene(dim=2, dx=dx, domain_min=[0.0, 0.0], domain_max=[width if periodic else H, H],
+                  periodic=[periodic, False], threads=threads)
+    c0 = alpha / h  # at rest: the acoustic limit just stays above the thermal one
+    scene.add_fluid(Fluid("lo", density=p["density"], viscosity=p["viscosity"], sound_speed=c0,
+                          conductivity=k_lo, heat_capacity=cp_lo))
+    scene.add_fluid(Fluid("hi", density=p["density"], viscosity=p["viscosity"], sound_speed=c0,
+                          conductivity=k_hi, heat_capacity=cp_hi))
+    T_mid = 0.5 * (p["T_hot"] + p["T_cold"])
+    xmax = width if periodic else H
+    scene.add_region("lo", Box([0.0, 0.0], [xmax, H]), temperature=T_mid if temperature is None else temperature)
+    if k_hi != k_lo or cp_hi != cp_lo:
+        scene.add_region("hi", Box([0.0, 0.5 * H], [xmax, H]), temperature=T_mid if temperature is None else temperature)
+    if walls == "fixed":
+        scene.add_wall("bottom", thermal="fixed", temperature=p["T_hot"])
+        scene.add_wall("top", thermal="fixed", temperature=p["T_cold"])
+    else:
+        for side in ("bottom", "top", "left", "right"):
+            scene.add_wall(side, thermal="adiabatic")
+    return scene, {"H": H, "dx": dx, "alpha": alpha}
+
+
+def _fit_at(y: np.ndarray, T: np.ndarray, y0: float) -> float:
+    return float(np.polyval(np.polyfit(y, T, 1), y0))
+
+
+def run_two_slab(resolution: int = 20, variant: str = "k4", threads: int = 0) -> dict[str, Any]:
+    """Two slabs of equal thickness H/2 between walls at T_hot (bottom, k1) and T_cold (top,
+    k2 = r k1); r = 4 ("k4") or 1/4 ("k0.25"), the harmonic-mean conduction of Cleary &
+    Monaghan.  Interface temperature T_i = (k1 T_hot + k2 T_cold)/(k1 + k2) (series
+    resistances, equal thicknesses).  Measured T_i: each slab's particle temperatures fitted
+    by a line (the layer next to the interface excluded) and extrapolated to y = H/2; the mean
+    of the two.  ``error`` = |T_i - exact| / (T_hot - T_cold)."""
+    ratio = {"k4": 4.0, "k0.25": 0.25}[variant]
+    p = CONDUCTION
+    k1, cp1 = p["conductivity"], p["heat_capacity"]
+    k2, cp2 = k1 * ratio, cp1 * ratio  # equal diffusivities: both slabs settle together
+    scene, g = _column_scene(resolution, k1, k2, cp1, cp2, threads)
+    sim = _build(scene)
+    core = sim.core
+    t0 = time.perf_counter()
+    steps = _advance(core, CONDUCTION_T_END * g["H"] ** 2 / g["alpha"])
+    wall_s = time.perf_counter() - t0
+    fluid = core.kind == 0
+    y, T, ph = core.position[fluid, 1], core.temperature[fluid], core.phase[fluid]
+    H, dx = g["H"], g["dx"]
+    lo = (ph == 0) & (y < 0.5 * H - dx)
+    hi = (ph == 1) & (y > 0.5 * H + dx)
+    t_lo, t_hi = _fit_at(y[lo], T[lo], 0.5 * H), _fit_at(y[hi], T[hi], 0.5 * H)
+    Ti = 0.5 * (t_lo + t_hi)
+    exact = (k1 * p["T_hot"] + k2 * p["T_cold"]) / (k1 + k2)
+    dT = p["T_hot"] - p["T_cold"]
+    return {"case": "two-slab", "variant": variant, "resolution": resolution, "particles": int(core.n_particles),
+            "steps": steps, "wall_s": wall_s, "error": abs(Ti - exact) / dT, "T_interface": Ti, "T_exact": exact,
+            "T_interface_lo_fit": t_lo, "T_interface_hi_fit": t_hi, "max_speed": float(core.diagnostics()["max_speed"])}
+
+
+def run_wall_conduction(resolution: int = 20, variant: str = "fixed", threads: int = 0) -> dict[str, Any]:
+    """``fixed``: one fluid between walls at T_hot (bottom) and T_cold (top): after 1.2 H^2/alpha
+    the profile vs T_hot - (T_hot - T_cold) y/H (walls at the surfaces); ``error`` = max
+    |T - exact| / dT; ``linearity`` = max deviation from the best-fit line / dT;
+    ``wall_offset_dx`` = where the fitted line reaches the wall temperatures, beyond the
+    surfaces, in dx.
+    ``adiabatic``: closed box with four adiabatic walls, hot lower half, cold upper half;
+    ``error`` = max relative drift of the thermal energy sum m c_p T over 0.5 H^2/alpha (and the
+    mixed state must be approached: ``spread`` = final (max - min) T / dT)."""
+    p = CONDUCTION
+    k, cp = p["conductivity"], p["heat_capacity"]
+    dT = p["T_hot"] - p["T_cold"]
+    if variant == "fixed":
+        scene, g = _column_scene(resolution, k, k, cp, cp, threads)
+        sim = _build(scene)
+        core = sim.core
+        t0 = time.perf_counter()
+        steps = _advance(core, CONDUCTION_T_END * g["H"] ** 2 / g["alpha"])
+        wall_s = time.perf_counter() - t0
+        fluid = core.kind == 0
+        y, T = core.position[fluid, 1], core.temperature[fluid]
+        H = g["H"]
+        exact = p["T_hot"] - dT * y / H
+        fit = np.polyfit(y, T, 1)
+        offset = (dT / (-fit[0] * H) - 1.0) * 0.5 * H / g["dx"]
+        return {"case": "wall-conduction", "variant": variant, "resolution": resolution,
+                "particles": int(core.n_particles), "steps": steps, "wall_s": wall_s,
+                "error": float(np.max(np.abs(T - exact)) / dT),
+                "linearity": float(np.max(np.abs(T - np.polyval(fit, y))) / dT),
+                "wall_offset_dx": float(offset), "max_speed": float(core.diagnostics()["max_speed"])}
+    if variant != "adiabatic":
+        raise ValueError(f"variant = {variant!r}: must be 'fixed' or 'adiabatic'")
+    H = p["height"]
+
+    def halves(x: np.ndarray) -> np.ndarray:
+        return np.where(x[:, 1] < 0.5 * H, p["T_hot"], p["T_cold"])
+
+    scene, g = _column_scene(resolution, k, k, cp, cp, threads, walls="adiabatic", temperature=halves)
+    sim = _build(scene)
+    core = sim.core
+    fluid = core.kind == 0
+    m = core.mass[fluid]
+
+    def energy() -> float:
+        return float(np.sum(m * core.get_field("heat_capacity")[fluid] * core.temperature[fluid]))
+
+    e0 = energy()
+    t0 = time.perf_counter()
+    steps, drift = 0, 0.0
+    t_end = 0.5 * H**2 / g["alpha"]
+    for frac in (0.05, 0.1, 0.25, 0.5, 0.75, 1.0):
+        steps += _advance(core, frac * t_end)
+        drift = max(drift, abs(energy() - e0) / abs(e0))
+    wall_s = time.perf_counter() - t0
+    T = core.temperature[fluid]
+    # relative to the energy that conduction moves (m c_p dT/2 per particle), not to absolute T
+    e_moved = float(np.sum(m * core.get_field("heat_capacity")[fluid])) * 0.5 * dT
+    return {"case": "wall-conduction", "variant": variant, "resolution": resolution, "particles": int(core.n_particles),
+            "steps": steps, "wall_s": wall_s, "error": drift, "drift_vs_moved_energy": drift * abs(e0) / e_moved,
+            "spread": float((T.max() - T.min()) / dT)}
+
+
+# ---------------------------------------------------------------------------------------
+# Pendse & Esmaeeli (2010): two layers, sinusoidal wall temperature
+# ---------------------------------------------------------------------------------------
+
+
+def pendse_esmaeeli(x: np.ndarray, y: np.ndarray, *, a: float, b: float, L: float, k1: float, k2: float,
+                    mu1: float, mu2: float, T_h: float, T_c: float, T_0: float, sigma_T: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Steady temperature and velocity of the two-layer channel (physics-references §2):
+    fluid 1 on top (0 <= y <= a), fluid 2 below (-b <= y <= 0), walls T(-b) = T_h + T_0 cos(pi x/L),
+    T(a) = T_c, no slip, flat interface at y = 0.  Returns ``(T, u, v, U_max)``, with U_max the
+    interface velocity amplitude u(x, 0) = U_max sin(pi x / L)."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    lam, mu = k1 / k2, mu1 / mu2
+    w = math.pi / L
+    A, B = w * a, w * b
+    f = 1.0 / (lam * math.sinh(B) * math.cosh(A) + math.sinh(A) * math.cosh(B))
+    g = f * math.sinh(A)
+    top = y >= 0
+    T = np.where(
+        top,
+        ((T_c - T_h) * y + lam * T_c * b + T_h * a) / (a + lam * b) + T_0 * f * np.sinh(w * (a - y)) * np.cos(w * x),
+        (lam * (T_c - T_h) * y + lam * T_c * b + T_h * a) / (a + lam * b)
+        + T_0 * f * (math.sinh(A) * np.cosh(w * y) - lam * np.sinh(w * y) * math.cosh(A)) * np.cos(w * x),
+    )
+    Sa, Sb = math.sinh(A) ** 2 - A**2, math.sinh(B) ** 2 - B**2
+    hh = Sa * Sb / (mu * Sb * (math.sinh(2 * A) - 2 * A) + Sa * (math.sinh(2 * B) - 2 * B))
+    U = -T_0 * sigma_T / mu2 * g * hh
+    c1 = (math.sinh(A) ** 2 / Sa, -w * a**2 / Sa, (2 * A - math.sinh(2 * A)) / (2 * Sa))
+    c2 = (math.sinh(B) ** 2 / Sb, -w * b**2 / Sb, (math.sinh(2 * B) - 2 * B) / (2 * Sb))
+    C1 = np.where(top, c1[0], c2[0])
+    C2 = np.where(top, c1[1], c2[1])
+    C3 = np.where(top, c1[2], c2[2])
+    u = U * ((C1 + w * (C2 + C3 * y)) * np.cosh(w * y) + (C3 + w * C1 * y) * np.sinh(w * y)) * np.sin(w * x)
+    v = -w * U * (C1 * y * np.cosh(w * y) + (C2 + C3 * y) * np.sinh(w * y)) * np.cos(w * x)
+    return T, u, v, U
+
+
+#: variant -> (a/L, b/L, k_top/k_bottom, mu_top/mu_bottom).  "k1", "k0.2": the Liu et al.
+#: (2014) cases; "unequal": a thin, more viscous, less conducting top layer.
+PE_VARIANTS = {"k1": (0.5, 0.5, 1.0, 1.0), "k0.2": (0.5, 0.5, 0.2, 1.0), "unequal": (0.5, 1.0, 0.5, 2.0)}
+#: SI parameters: a = 1 mm layers (for a = L/2), rho = 1000, mu_bottom = 1e-2 Pa s,
+#: Pr = 1 in the bottom layer, T_h = 20 + 273.15 K, T_c = T_ref = 10 + 273.15, T_0 = 4 K, and
+#: sigma_T such that Re = Ma = 0.1 at U_max for case k1; sigma_0 such that Ca ~ 5e-3.
+PE = {"L": 2.0e-3, "rho": 1000.0, "mu2": 1.0e-2, "k2": 5.0, "T_h": 293.15, "T_c": 283.15, "T_0": 4.0,
+      "sigma_T": -7.5e-5, "sigma_0": 2.0e-3}
+#: Simulated time in units of (a + b)^2 / alpha_max.
+PE_T_END = 1.5
+
+
+def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int = 0, t_end: float | None = None) -> dict[str, Any]:
+    """Two layers in a periodic channel with a sinusoidal bottom-wall temperature, run to steady
+    state; ``resolution`` = particles across the top layer a.  ``error`` is the largest of
+    err_T / 0.01, err_u / 0.05 and err_U / 0.03 times its tolerance... no: ``error`` = err_T (the
+    relative L2 error of T - T_c); the row also holds ``error_u`` (relative L2 of |u|) and
+    ``error_Umax`` (interface velocity amplitude) and the dimensionless U_max mu2/(T_0|sigma_T|)."""
+    if variant not in PE_VARIANTS:
+        raise ValueError(f"variant = {variant!r}: must be one of {', '.join(PE_VARIANTS)}")
+    af, bf, lam, mur = PE_VARIANTS[variant]
+    P = PE
+    L = P["L"]
+    a, b = af * L, bf * L
+    dx = a / resolution
+    k2, mu2, rho = P["k2"], P["mu2"], P["rho"]
+    cp2 = k2 * rho / mu2 / rho  # Pr = 1 below: alpha = nu
+    cp2 = k2 / (rho * (mu2 / rho))
+    k1, mu1 = lam * k2, mur * mu2
+    cp1 = cp2  # alpha_top = lam alpha_bottom
+    alpha_max = max(k1, k2) / (rho * cp2)
+    _, _, _, U = pendse_esmaeeli(np.zeros(1), np.zeros(1), a=a, b=b, L=L, k1=k1, k2=k2, mu1=mu1, mu2=mu2,
+                                 T_h=P["T_h"], T_c=P["T_c"], T_0=P["T_0"], sigma_T=P["sigma_T"])
+    Tif = (lam * P["T_c"] * b + P["T_h"] * a) / (a + lam * b)  # mean interface temperature
+    scene = Scene(dim=2, dx=dx, domain_min=[-L, 0.0], domain_max=[L, a + b], periodic=[True, False],
+                  threads=threads, length_scale=a)
+    # 10 U (0.01 m/s) went unstable (density +100 % near the interface by t ~ 0.2 s at
+    # resolution 10); 0.5 m/s keeps the density variation ~0.05 %
+    c0 = max(500.0 * U, 0.5)
+    scene.add_fluid(Fluid("bottom", density=rho, viscosity=mu2, sound_speed=c0, conductivity=k2, heat_capacity=cp2))
+    scene.add_fluid(Fluid("top", density=rho, viscosity=mu1, sound_speed=c0, conductivity=k1, heat_capacity=cp1))
+
+    def t_init(pos: np.ndarray) -> np.ndarray:  # the conduction profile without the cosine part
+        yy = pos[:, 1] - b
+        return np.where(yy >= 0, Tif + (P["T_c"] - Tif) * yy / a, Tif + (Tif - P["T_h"]) * yy / b)
+
+    scene.add_region("bottom", Box([-L, 0.0], [L, a + b]), temperature=t_init)
+    scene.add_region("top", Box([-L, b], [L, a + b]), temperature=t_init)
+    scene.add_wall("bottom", thermal="fixed", temperature=Sinusoidal(P["T_h"], P["T_0"], 2 * L, axis=0))
+    scene.add_wall("top", thermal="fixed", temperature=P["T_c"])
+    scene.add_interface(("bottom", "top"), P["sigma_0"], dtension_dT=P["sigma_T"], T_ref=Tif)
+    sim = _build(scene)
+    core = sim.core
+    t_stop = (PE_T_END if t_end is None else t_end) * (a + b) ** 2 / alpha_max
+    t0 = time.perf_counter()
+    steps = _advance(core, t_stop)
+    wall_s = time.perf_counter() - t0
+    fluid = core.kind == 0
+    x, y = core.position[fluid, 0], core.position[fluid, 1] - b
+    T, vel = core.temperature[fluid], core.velocity[fluid]
+    Tex, uex, vex, U = pendse_esmaeeli(x, y, a=a, b=b, L=L, k1=k1, k2=k2, mu1=mu1, mu2=mu2, T_h=P["T_h"],
+                                       T_c=P["T_c"], T_0=P["T_0"], sigma_T=P["sigma_T"])
+    err_T = float(np.linalg.norm(T - Tex) / np.linalg.norm(Tex - P["T_c"]))
+    err_T_liu = float(np.linalg.norm(T - Tex) / np.linalg.norm(Tex))
+    speed, speed_ex = np.linalg.norm(vel, axis=1), np.hypot(uex, vex)
+    err_u = float(np.linalg.norm(speed - speed_ex) / np.linalg.norm(speed_ex))
+    # interface velocity amplitude: the two particle rows next to the interface, projected on
+    # sin(pi x / L), against the exact field at the same points
+    rows = np.abs(y) < 0.75 * dx
+    s = np.sin(math.pi * x[rows] / L)
+    amp_sim = float(np.dot(vel[rows, 0], s))
+    amp_ex = float(np.dot(uex[rows], s))
+    U_sim = U * amp_sim / amp_ex
+    diag = core.diagnostics()
+    return {"case": "pendse-esmaeeli", "variant": variant, "resolution": resolution, "particles": int(core.n_particles),
+            "steps": steps, "wall_s": wall_s, "error": err_T, "error_T_liu": err_T_liu, "error_u": err_u,
+            "error_Umax": abs(U_sim - U) / abs(U), "U_max": U_sim, "U_max_exact": U,
+            "U_max_dimensionless": U_sim * mu2 / (P["T_0"] * abs(P["sigma_T"])),
+            "U_max_dimensionless_exact": U * mu2 / (P["T_0"] * abs(P["sigma_T"])),
+            "Re": rho * abs(U) * a / mu1, "density_variation": diag["density_variation"], "t_end": core.time}
+
+
+# ---------------------------------------------------------------------------------------
+# 2D thermocapillary drop migration
+# ---------------------------------------------------------------------------------------
+
+
+def ygb_2d_velocity(sigma_T: float, G: float, R: float, mu_o: float, mu_d: float, k_o: float, k_d: float) -> float:
+    """2D analogue of Young-Goldstein-Block: U = -sigma_T G R / (2 (mu_o + mu_d)(1 + k_d/k_o))
+    (physics-references §1.2), positive towards the hot side for sigma_T < 0."""
+    return -sigma_T * G * R / (2.0 * (mu_o + mu_d) * (1.0 + k_d / k_o))
+
+
+#: Non-dimensional set: R = 1, rho = mu = 1 in both phases, k = c_p = 1 (Pr = 1), G = 1,
+#: sigma_T = -0.1 -> U_ref = 0.1: Re = Ma = 0.1, sigma_0 = 4 -> Ca = 0.025.
+#: Unbounded U_2D = U_ref / (2 (1 + 1)(1 + 1)) = U_ref / 8 = 0.0125.
+DROP = {"R": 1.0, "rho": 1.0, "mu": 1.0, "k": 1.0, "cp": 1.0, "G": 1.0, "sigma_T": -0.1, "sigma_0": 4.0, "T_mid": 10.0}
+#: variant -> box edge in drop radii (square periodic-x box, walls top and bottom).
+DROP_BOXES = {"box6": 6.0, "box10": 10.0, "box6/no_marangoni": 6.0}
+#: Terminal velocity: the mean drop velocity over [0.6, 1] t_end, t_end in R^2/nu.
+DROP_T_END = 4.0
+
+
+def run_drop_migration(resolution: int = 8, variant: str = "box6", threads: int = 0, t_end: float | None = None,
+                       surface_force: bool = True) -> dict[str, Any]:
+    """A circular drop (R = ``resolution`` dx) in a linear temperature field between a hot
+    bottom and a cold top wall (fixed T), periodic sides, no gravity; drop and outer fluid
+    with equal properties (beta = lambda = 1).  ``error`` = |U - U_2D| / U_2D with U the
+    drop's mean velocity towards the hot wall late in the run.  Extras: the direction of the
+    interface flow (``interface_flow_hot_to_cold``), the total surface force over
+    pi |sigma_T| G R (``surface_force_ratio``), and for ``.../no_marangoni`` (sigma_T = 0)
+    the velocity relative to U_2D."""
+    D = DROP
+    box = DROP_BOXES[variant]
+    marangoni = not variant.endswith("no_marangoni")
+    R = D["R"]
+    dx = R / resolution
+    Lb = box * R
+    sigma_T = D["sigma_T"] if marangoni else 0.0
+    G = D["G"]
+    T_hot = D["T_mid"] + 0.5 * G * Lb
+    T_cold = D["T_mid"] - 0.5 * G * Lb
+    scene = Scene(dim=2, dx=dx, domain_min=[0.0, 0.0], domain_max=[Lb, Lb], periodic=[True, False],
+                  threads=threads, velocity_scale=abs(D["sigma_T"]) * G * R / D["mu"])
+    for name in ("outer", "drop"):
+        scene.add_fluid(Fluid(name, density=D["rho"], viscosity=D["mu"], conductivity=D["k"], heat_capacity=D["cp"]))
+
+    def linear(pos: np.ndarray) -> np.ndarray:
+        return T_hot - G * pos[:, 1]
+
+    scene.add_region("outer", Box([0.0, 0.0], [Lb, Lb]), temperature=linear)
+    scene.add_region("drop", Disk([0.5 * Lb, 0.5 * Lb], R), temperature=linear)
+    scene.add_wall("bottom", thermal="fixed", temperature=T_hot)
+    scene.add_wall("top", thermal="fixed", temperature=T_cold)
+    scene.add_interface(("outer", "drop"), D["sigma_0"], dtension_dT=sigma_T, T_ref=D["T_mid"])
+    sim = _build(scene)
+    core = sim.core
+    nu = D["mu"] / D["rho"]
+    t_stop = (DROP_T_END if t_end is None else t_end) * R * R / nu
+    U2 = ygb_2d_velocity(D["sigma_T"], G, R, D["mu"], D["mu"], D["k"], D["k"])
+    fluid = core.kind == 0
+    drop = fluid & (core.phase == 1)
+    m = core.mass[drop]
+    t0 = time.perf_counter()
+    steps = 0
+    ts, ys, vs = [], [], []
+    for k in range(1, 21):
+        steps += _advance(core, t_stop * k / 20)
+        ts.append(core.time)
+        ys.append(float(np.sum(m * core.position[drop, 1]) / m.sum()))
+        vs.append(float(np.sum(m * core.velocity[drop, 1]) / m.sum()))
+    wall_s = time.perf_counter() - t0
+    vs_a = np.asarray(vs)
+    late = np.asarray(ts) >= 0.6 * t_stop
+    U_hot = float(-np.mean(vs_a[late]))  # towards the hot (bottom) wall
+    U_plateau_drift = float((vs_a[late][-1] - vs_a[late][0]) / U2) if late.sum() > 1 else 0.0
+    # interface flow: tangential velocity (drop frame) on interface particles, against
+    # e_theta... positive means running from the hot pole (bottom) to the cold pole (top)
+    pos, vel = core.position[fluid], core.velocity[fluid]
+    delta = core.surface_delta[fluid]
+    c = np.array([0.5 * Lb, ys[-1]])
+    rel = pos - c
+    r = np.linalg.norm(rel, axis=1)
+    band = (delta > 0.5 * delta.max()) & (r > 0.5 * R) & (r < 1.5 * R)
+    v_drop = np.array([0.0, vs[-1]])
+    tang = np.stack([-rel[:, 1], rel[:, 0]], axis=1) / np.maximum(r, 1e-300)[:, None]
+    # unit vector along the interface pointing from bottom pole to top pole on either side:
+    # sign(x - xc) * e_theta points upwards on both halves
+    up = tang * np.sign(rel[:, 0])[:, None]
+    flow_up = float(np.mean(np.sum((vel - v_drop)[band] * up[band], axis=1))) if np.any(band) else float("nan")
+    row = {"case": "drop-migration", "variant": variant, "resolution": resolution, "particles": int(core.n_particles),
+           "steps": steps, "wall_s": wall_s, "error": abs(U_hot - U2) / U2, "U": U_hot, "U_2D": U2,
+           "U_over_U2D": U_hot / U2, "box_over_R": box, "plateau_drift": U_plateau_drift,
+           "interface_flow": flow_up / U2, "interface_flow_hot_to_cold": bool(flow_up > 0),
+           "moves_to_hot": bool(U_hot > 0), "density_variation": core.diagnostics()["density_variation"],
+           "velocity_history": vs, "time_history": ts}
+    if not marangoni:
+        row["error"] = abs(U_hot) / U2  # relative to the sigma_T != 0 velocity scale
+    if surface_force:
+        row["surface_force_ratio"] = _surface_force(sim, abs(D["sigma_T"]) * G * R * math.pi)
+    return row
+
+
+def _surface_force(sim: Any, scale: float) -> float | None:
+    """|sum_i m_i a_surface,i| / scale, with a_surface = a(with interfaces) - a(without) from
+    one tiny step of two copies of the current state (the engine does not expose the surface
+    force by itself)."""
+    from .simulation import core_module
+
+    core = sim.core
+    if not sim.config.get("interfaces"):
+        return None
+    if hasattr(core, "get_field"):
+        try:
+            a_s = core.get_field("surface_acceleration")
+            fluid = core.kind == 0
+            return float(np.linalg.norm(np.sum(core.mass[fluid, None] * a_s[fluid], axis=0)) / scale)
+        except ValueError:
+            pass
+    names = ["position", "velocity", "mass", "density", "h", "phase", "kind", "temperature"]
+    base = {n: getattr(core, n) for n in names}
+    _, extra = sim.scene.arrays()
+    for n in ("wall_thermal", "wall_flux", "wall_normal"):
+        if n in extra:
+            base[n] = extra[n]
+    base = {k: np.ascontiguousarray(v) for k, v in base.items()}
+    dt = 1e-6 * float(core.dt_limits()["dt"])
+    out = []
+    for with_st in (True, False):
+        cfg = dict(sim.config)
+        cfg["dt"] = dt
+        if not with_st:
+            cfg.pop("interfaces")
+        c2 = core_module().Simulation(cfg, dict(base))
+        c2.step(1)
+        out.append(c2.acceleration)
+    fluid = base["kind"] == 0
+    f = np.sum(base["mass"][fluid, None] * (out[0][fluid] - out[1][fluid]), axis=0)
+    return float(np.linalg.norm(f) / scale)
+
+
+THERMAL_VALIDATIONS: dict[str, tuple[Callable[..., Any], tuple[int, ...], str]] = {
+    "two-slab": (run_two_slab, (10, 20, 40), "steady conduction through two slabs, k2/k1 = 4 and 1/4: interface T"),
+    "wall-conduction": (run_wall_conduction, (20, 40, 80), "linear profile between fixed-T walls; energy in an adiabatic box"),
+    "pendse-esmaeeli": (run_pendse_esmaeeli, (10, 15, 20), "two-layer channel, sinusoidal wall T: T, |u|, U_max (Pendse & Esmaeeli 2010)"),
+    "drop-migration": (run_drop_migration, (6, 8, 10), "2D thermocapillary drop migration vs the 2D YGB velocity; box-size study"),
+}
+THERMAL_DEFAULT_VARIANTS: dict[str, tuple[str | None, ...]] = {
+    "two-slab": ("k4", "k0.25"),
+    "wall-conduction": ("fixed", "adiabatic"),
+    "pendse-esmaeeli": ("k1", "k0.2", "unequal"),
+    "drop-migration": ("box6", "box10", "box6/no_marangoni"),
+}

@@ -1,0 +1,84 @@
+"""Heat-transfer and Marangoni validations with the engine, at CI-sized resolutions
+(``marangoni validate NAME`` runs the finer ones; the issue's full tolerances for the
+two-layer channel and drop migration are the ``slow`` tests)."""
+import numpy as np
+import pytest
+
+pytest.importorskip("marangoni._core")
+
+import marangoni as mg  # noqa: E402
+from marangoni import thermal as th  # noqa: E402
+from marangoni.validate_thermal import (  # noqa: E402
+    run_drop_migration, run_pendse_esmaeeli, run_two_slab, run_wall_conduction)
+
+
+@pytest.mark.parametrize("variant", ["k4", "k0.25"])
+def test_two_slab_interface_temperature(variant):
+    row = run_two_slab(resolution=20, variant=variant)
+    assert row["error"] < 0.005, row  # issue: within 0.5 % of the series-resistance value
+    assert row["max_speed"] < 1e-12, row
+
+
+def test_adiabatic_box_conserves_thermal_energy():
+    row = run_wall_conduction(resolution=20, variant="adiabatic")
+    assert row["error"] < 1e-3, row  # issue: sum m c_p T constant to 0.1 %
+    assert row["spread"] < 0.05, row  # and the halves mix
+
+
+def test_fixed_walls_give_a_linear_profile():
+    row = run_wall_conduction(resolution=20, variant="fixed")
+    assert row["linearity"] < 0.01, row
+    # walls that hold T_w on every dummy layer put the Dirichlet point ~0.56 dx outside the
+    # surface (first order): within 1 % of the profile with walls at the surfaces from ~60 dx
+    assert 0.3 < row["wall_offset_dx"] < 0.8, row
+    fine = run_wall_conduction(resolution=80, variant="fixed")
+    assert fine["error"] < 0.01, fine
+
+
+def test_pendse_esmaeeli_coarse_run_has_the_right_fields():
+    row = run_pendse_esmaeeli(resolution=10, variant="k1")
+    assert row["error_T_liu"] < 0.01, row  # Liu et al.'s norm ||T - T_ex|| / ||T_ex||
+    assert row["error"] < 0.05, row  # relative to T - T_c
+    assert 0.7 < row["U_max"] / row["U_max_exact"] < 1.1, row  # sign and size of the interface flow
+    assert row["density_variation"] < 0.01, row
+
+
+def test_drop_migration_sign_switch_and_force_balance():
+    on = run_drop_migration(resolution=8, variant="box6")
+    assert on["moves_to_hot"] and on["interface_flow_hot_to_cold"], on
+    assert 0.6 < on["U_over_U2D"] < 1.1, on  # confined box of 6 R at R = 8 dx
+    assert on["surface_force_ratio"] < 0.05, on  # closed interface: force-free
+    off = run_drop_migration(resolution=8, variant="box6/no_marangoni", surface_force=False)
+    assert abs(off["U"]) < 0.02 * on["U"], (on["U"], off["U"])
+
+
+def test_simulation_prints_and_stores_dimensionless_groups(tmp_path, capsys):
+    scene = mg.Scene(dim=2, dx=0.125, domain_min=(0, 0), domain_max=(3, 3), periodic=(True, False))
+    for name in ("outer", "drop"):
+        scene.add_fluid(mg.Fluid(name, density=1.0, viscosity=1.0, conductivity=1.0, heat_capacity=1.0, sound_speed=20.0))
+    scene.add_region("outer", mg.Box((0, 0), (3, 3)), temperature=11.5)
+    scene.add_region("drop", mg.Disk((1.5, 1.5), 0.75), temperature=11.5)
+    scene.add_wall("bottom", thermal="fixed", temperature=13.0)
+    scene.add_wall("top", thermal="fixed", temperature=10.0)
+    scene.add_interface(("outer", "drop"), 4.0, dtension_dT=-0.1, T_ref=11.5)
+    with pytest.warns(UserWarning):  # non-SI property values
+        sim = scene.build()
+    assert sim.dimensionless["U_ref"] == pytest.approx(0.1 * 1.0 * 0.75)
+    sim.run(t_end=sim.dt_limits()["dt"] * 2.5, output=tmp_path / "run.h5", progress=True)
+    assert "Re =" in capsys.readouterr().err
+    run = mg.load(tmp_path / "run.h5")
+    assert run.meta["dimensionless"]["Ma"] == pytest.approx(sim.dimensionless["Ma"])
+    assert np.isfinite(sim.temperature).all()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", ["k1", "k0.2", "unequal"])
+def test_pendse_esmaeeli_issue_tolerances(variant):
+    row = run_pendse_esmaeeli(resolution=20, variant=variant)
+    assert row["error"] < 0.01 and row["error_u"] < 0.05 and row["error_Umax"] < 0.03, row
+
+
+@pytest.mark.slow
+def test_drop_migration_issue_tolerance_at_the_larger_box():
+    row = run_drop_migration(resolution=10, variant="box10")
+    assert row["error"] < 0.10, row
