@@ -28,11 +28,11 @@ def test_adiabatic_box_conserves_thermal_energy():
 def test_fixed_walls_give_a_linear_profile():
     row = run_wall_conduction(resolution=20, variant="fixed")
     assert row["linearity"] < 0.01, row
-    # walls that hold T_w on every dummy layer put the Dirichlet point ~0.56 dx outside the
-    # surface (first order): within 1 % of the profile with walls at the surfaces from ~60 dx
-    assert 0.3 < row["wall_offset_dx"] < 0.8, row
-    fine = run_wall_conduction(resolution=80, variant="fixed")
-    assert fine["error"] < 0.01, fine
+    # the mirrored dummy temperature 2 T_w - T_fluid puts the Dirichlet point at the wall
+    # surface (holding T_w on the dummy layers put it ~0.56 dx outside; a 1D model of the
+    # mirror predicts 0.009 dx)
+    assert abs(row["wall_offset_dx"]) < 0.05, row
+    assert row["error"] < 0.01, row
 
 
 def test_pendse_esmaeeli_coarse_run_has_the_right_fields():

@@ -33,37 +33,39 @@ def test_static_droplet_laplace_jump_and_bounded_spurious_currents(static_ratio1
     assert row["density_variation"] < 0.01, row
 
 
-PAPER_RATIO1000 = pytest.mark.xfail(
-    reason="engine: the paper formulation (eqs 5-6) blows up at density ratio 1000 within 2 steps "
-           "(speed 1e2-1e4 at the interface) at any dt; reported to the lead", strict=False)
+def test_paper_formulation_fails_loudly_at_density_ratio_1000():
+    # Eqs 5-6 weight neighbours by mass: across a 1000x mass jump the light particles' density
+    # rate explodes within a step or two. The engine must say so, not write NaNs; the Hu & Adams
+    # formulation (default for two-phase scenes) runs the same case.
+    with pytest.raises(mg.InstabilityError, match="step") as err:
+        v.run_static_droplet(COARSE, "ratio1000")
+    assert "particle" in str(err.value) and ("time step" in str(err.value) or "sound speed" in str(err.value))
 
 
-@pytest.mark.parametrize("variant", [
-    pytest.param("ratio1000/hu_adams", marks=pytest.mark.xfail(
-        reason="measured at R = 12 dx, t = 6: dp 4.46 (+11.6 %) with a standard deviation of 3.5 over the "
-               "window: the heavy drop's pressure still rings (c_drop = 0.95, nu_drop = 1e-3); curvature "
-               "kappa_eff R = 1.04; reported to the lead", strict=False)),
-    pytest.param("ratio1000", marks=PAPER_RATIO1000),
-])
-def test_static_droplet_density_ratio_1000(variant):
-    row = v.run_static_droplet(COARSE, variant)
+@pytest.mark.slow
+def test_static_droplet_density_ratio_1000_hu_adams():
+    # Measured at R = 12 dx, t = 6: dp +11.6 % (std 3.5 over the window): the heavy drop's
+    # pressure still rings. Issue 3 tolerance; fails until the ringing is damped.
+    row = v.run_static_droplet(COARSE, "ratio1000/hu_adams")
     assert row["error"] < 0.03, row
     assert row["spurious_growth"] < 1.5, row
     assert row["density_variation"] < 0.01, row
 
 
-@pytest.mark.parametrize("variant", [
-    "ratio1/hu_adams",
-    pytest.param("ratio1", marks=pytest.mark.xfail(
-        reason="measured at R0 = 12 dx: dp 5.9 % above sigma/R_eq and KE 1.5e-3 of its peak at t = 1 "
-               "with the paper formulation (hu_adams: 0.4 %, 9e-4); reported to the lead", strict=False)),
-])
-def test_square_droplet_relaxes_to_a_circle(variant):
-    row = v.run_square_droplet(COARSE, variant)
+def test_square_droplet_relaxes_to_a_circle():
+    row = v.run_square_droplet(COARSE, "ratio1/hu_adams")
     assert row["circularity"] < 0.02, row
     assert row["error"] < 0.05, row  # dp vs sigma / R_eq, R_eq = side / sqrt(pi)
     assert row["ke_ratio"] < 1e-3, row
     assert row["density_variation"] < 0.01, row
+
+
+@pytest.mark.slow
+def test_square_droplet_paper_formulation():
+    # Measured: dp error 1.4, 5.9, 9.6, 10.8 % at R0 = 10, 12, 15, 20 dx (Hu & Adams: 0.7, 0.4,
+    # 0.2, 5.0 %), which is why two-phase scenes default to Hu & Adams.
+    row = v.run_square_droplet(COARSE, "ratio1")
+    assert row["circularity"] < 0.02 and row["error"] < 0.05 and row["ke_ratio"] < 1e-3, row
 
 
 def test_oscillating_droplet_period_and_decay():
@@ -73,7 +75,7 @@ def test_oscillating_droplet_period_and_decay():
     assert row["damping_rate"] > 0 and row["decay"] < 1.0, row
 
 
-@pytest.mark.parametrize("variant", ["ratio1", "ratio1000/hu_adams", pytest.param("ratio1000", marks=PAPER_RATIO1000)])
+@pytest.mark.parametrize("variant", ["ratio1", "ratio1000/hu_adams"])
 def test_stability_edge_bounded_inside_the_limit_and_loud_outside(variant):
     rows = v.run_stability_edge(COARSE, variant)
     assert [r["dt_factor"] for r in rows] == [0.5, 1.0, 2.0, 4.0]
@@ -121,39 +123,28 @@ def test_interface_fields_are_written(tmp_path):
     assert 'Name="curvature"' in text and 'Name="normal"' in text
 
 
-def _known(reason):
-    return pytest.mark.xfail(reason=reason + "; reported to the lead", strict=False)
-
-
+# Finer resolutions at the issue's tolerances: measured shortfalls are stated at each test and
+# in docs/validation.md; these fail until the engine meets them.
 @pytest.mark.slow
-@pytest.mark.parametrize("variant", [
-    pytest.param("ratio1", marks=_known("paper formulation at R = 20 dx: dp +5.7 %, kappa_eff R = 1.068 "
-                                          "(0.6 % at 10 dx, 0.9 % at 15 dx: the error grows with resolution)")),
-    "ratio1/hu_adams",
-    pytest.param("ratio1000", marks=PAPER_RATIO1000),
-    pytest.param("ratio1000/hu_adams", marks=_known("ratio 1000: the heavy drop's pressure does not settle")),
-])
+@pytest.mark.parametrize("variant", ["ratio1", "ratio1/hu_adams", "ratio1000/hu_adams"])
 def test_static_droplet_3_percent_at_20_across(variant):
+    # measured: paper dp +5.7 % (kappa_eff R = 1.068), hu_adams 2.8 %
     row = v.run_static_droplet(20, variant)
     assert row["error"] < 0.03, row
     assert row["spurious_growth"] < 1.5, row
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("variant", [
-    pytest.param("ratio1", marks=_known("paper formulation: square-drop dp error 1.4, 5.9, 9.6, 10.8 % at "
-                                          "R0 = 10, 12, 15, 20 dx (grows with resolution)")),
-    "ratio1/hu_adams",
-])
+@pytest.mark.parametrize("variant", ["ratio1", "ratio1/hu_adams"])
 def test_square_droplet_fine(variant):
     sq = v.run_square_droplet(20, variant)
     assert sq["circularity"] < 0.02 and sq["error"] < 0.05 and sq["ke_ratio"] < 1e-3, sq
 
 
 @pytest.mark.slow
-@_known("oscillation period error 9.6, 1.5, 6.1, 13.2 % (paper) and 8.8, 4.7, 14.9 % (hu_adams) at "
-        "R = 10, 12, 15(, 20) dx: it does not converge")
 @pytest.mark.parametrize("variant", ["ratio1", "ratio1/hu_adams"])
 def test_oscillating_droplet_fine(variant):
+    # measured period error 9.6, 1.5, 6.1, 13.2 % (paper) and 8.8, 4.7, 14.9 % (hu_adams) at
+    # R = 10, 12, 15, 20 dx: it does not converge yet
     osc = v.run_oscillating_droplet(20, variant)
     assert osc["error"] < 0.05, osc

@@ -311,9 +311,11 @@ class Scene:
     cfl: overrides of the time-step safety factors ``{"acoustic", "viscous", "force",
         "capillary"}``.
     hydrostatic: start from the hydrostatic density instead of rho0.
-    formulation: ``"paper"`` (eqs 5-6: continuity density; the default) or ``"hu_adams"``
-        (Hu & Adams 2006: number-density summation, interface-sharp pressure and viscous
-        terms).
+    formulation: ``"paper"`` (eqs 5-6: continuity density) or ``"hu_adams"`` (Hu & Adams
+        2006: number-density summation, interface-sharp pressure and viscous terms). Default
+        (None): ``"hu_adams"`` for scenes with an interface — the validations show it better
+        (square drop dp 0.4 % vs 5.9 % at R = 12 dx; the paper form cannot run density ratio
+        1000) — and ``"paper"`` otherwise (summation density is wrong at free surfaces).
     csf_threshold: the CSF normal threshold, xi = csf_threshold / h (paper eq 15).
     length_scale: capillary length R [m] for the default sound speed of scenes with an
         interface (default: the smallest Disk radius among the regions).
@@ -355,7 +357,7 @@ class Scene:
         velocity_scale: float | None = None,
         cfl: Mapping[str, float] | None = None,
         hydrostatic: bool = False,
-        formulation: str = "paper",
+        formulation: str | None = None,
         csf_threshold: float = DEFAULT_CSF_THRESHOLD,
         length_scale: float | None = None,
         energy: bool | None = None,
@@ -415,9 +417,9 @@ class Scene:
                 raise _err(f"cfl.{key}", value, f"in (0, {CFL_MAX[key]}]")
             self.cfl[key] = v
         self.hydrostatic = bool(hydrostatic)
-        if formulation not in FORMULATIONS:
+        if formulation is not None and formulation not in FORMULATIONS:
             raise _err("formulation", formulation, f"one of {', '.join(FORMULATIONS)}")
-        self.formulation = formulation
+        self._formulation = formulation
         self.csf_threshold = _positive("csf_threshold", csf_threshold)
         self.length_scale = None if length_scale is None else _positive("length_scale", length_scale)
         #: Energy equation: None = on when any fluid has a conductivity (thermal.energy_on).
@@ -431,6 +433,19 @@ class Scene:
         #: Source text stored in the output's /meta (set by the case-file loader).
         self.case_text: str | None = None
         self.case_path: str | None = None
+
+    @property
+    def formulation(self) -> str:
+        """The formulation in force (see the class docstring for the default)."""
+        if self._formulation is not None:
+            return self._formulation
+        return "hu_adams" if self.interfaces else "paper"
+
+    @formulation.setter
+    def formulation(self, value: str | None) -> None:
+        if value is not None and value not in FORMULATIONS:
+            raise _err("formulation", value, f"one of {', '.join(FORMULATIONS)}")
+        self._formulation = value
 
     # ---- helpers -------------------------------------------------------------------
 

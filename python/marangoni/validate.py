@@ -333,7 +333,9 @@ def run_static_droplet(resolution: int = 15, variant: str = "ratio1", threads: i
 #: Square of side 2 R0 (R0 = 0.25) of the same density as the outer fluid; by area
 #: conservation R_eq = 2 R0 / sqrt(pi) = 0.2821, dp_eq = sigma / R_eq (physics-references
 #: §3.2).  mu = 0.1: La = sigma rho (2 R_eq) / mu^2 = 56, strongly damped relaxation.
-SQUARE = {"mu": 0.1, "t_end": 1.0, "samples": 100}
+#: t_end = 2 (2.5 viscous times R_eq^2 / nu): at t = 1 the kinetic energy was still 1.1e-3 of
+#: its peak at R0 = 12 dx (0.45e-3 at t = 2).
+SQUARE = {"mu": 0.1, "t_end": 2.0, "samples": 100}
 
 
 def run_square_droplet(resolution: int = 15, variant: str = "ratio1", threads: int = 0, t_end: float | None = None,
@@ -573,6 +575,12 @@ DEFAULT_VARIANTS: dict[str, tuple[str | None, ...]] = {
     "oscillating-droplet": ("ratio1", "ratio1/hu_adams"),
     "stability-edge": (None,),
 }
+
+from .validate_thermal import THERMAL_DEFAULT_VARIANTS, THERMAL_VALIDATIONS  # noqa: E402
+
+VALIDATIONS.update(THERMAL_VALIDATIONS)
+DEFAULT_VARIANTS.update(THERMAL_DEFAULT_VARIANTS)
+
 
 def main(argv: list[str] | None = None) -> int:
     """CLI entry: ``marangoni validate [NAME ...] [--json] [--resolutions N ...] [--variant V]``."""

@@ -6,8 +6,11 @@ use crate::physics::{Ctx, MIN_ROWS};
 use crate::{Real, VecD};
 use rayon::prelude::*;
 
-/// Wall temperatures: fixed walls keep theirs; adiabatic walls take the Shepard average of the
-/// fluid temperature, so no heat crosses them; flux walls take Σ_f W (T_f + q d_wf / k_f) / Σ_f W
+/// Wall temperatures: a fixed wall particle takes 2 T_w − T̃_f, T_w its prescribed (surface)
+/// temperature and T̃_f the Shepard average of the fluid around it, the mirror that puts T_w at
+/// the wall surface (as Adami et al. 2012 do for the no-slip velocity; holding the dummy
+/// particles at T_w instead puts the effective wall ≈ 0.56 dx inside them); adiabatic walls
+/// take T̃_f, so no heat crosses them; flux walls take Σ_f W (T_f + q d_wf / k_f) / Σ_f W
 /// with d_wf = (x_f − x_w)·n̂_w, the linear profile that carries the flux q into the fluid
 /// (the thermal analogue of Adami et al.'s pressure extrapolation).
 pub fn extrapolate_wall_temperature<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, t_out: &mut [Real])
@@ -16,11 +19,12 @@ where
 {
     let p = ctx.p;
     t_out.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(w, tw)| {
-        if p.kind[w] != Kind::Wall || p.wall_thermal[w] == WallThermal::Fixed {
+        if p.kind[w] != Kind::Wall {
             *tw = p.temperature[w];
             return;
         }
         let flux = p.wall_thermal[w] == WallThermal::Flux;
+        let fixed = p.wall_thermal[w] == WallThermal::Fixed;
         let (xw, hw) = (p.x[w], p.h[w]);
         let (mut sw, mut st) = (0.0, 0.0);
         for &f in ctx.nbrs.neighbors(w) {
@@ -37,7 +41,12 @@ where
             sw += wgt;
             st += tf * wgt;
         }
-        *tw = if sw > 0.0 { st / sw } else { p.temperature[w] };
+        *tw = match (sw > 0.0, fixed) {
+            (true, true) => 2.0 * p.wall_temperature[w] - st / sw,
+            (true, false) => st / sw,
+            (false, true) => p.wall_temperature[w],
+            (false, false) => p.temperature[w],
+        };
     });
 }
 

@@ -142,6 +142,8 @@ particle_fields! {
     marangoni: VecD<D> = VecD::<D>::zeros(),
     /// Wall thermal condition (walls only).
     wall_thermal: WallThermal = WallThermal::Adiabatic,
+    /// Prescribed surface temperature of a fixed-temperature wall [K].
+    wall_temperature: Real = 0.0,
     /// Heat flux into the fluid through a flux wall [W/m^(D−1)].
     wall_flux: Real = 0.0,
     /// Unit normal of the wall surface pointing into the fluid (walls only).

@@ -103,6 +103,7 @@ where
             particles.f_gradh[i] = 1.0;
             particles.x[i] = cfg.domain.wrap(particles.x[i]);
             particles.v_ghost[i] = particles.v[i];
+            particles.wall_temperature[i] = particles.temperature[i];
         }
         let eos: Vec<Tait> = cfg.fluids.iter().map(Tait::new).collect();
         for i in 0..n {
@@ -247,9 +248,6 @@ where
                     dt = 0.5 * remaining;
                 }
                 self.advance(dt)?;
-                if let Some(l) = self.limits.as_mut() {
-                    l.dt = dt;
-                }
                 taken += 1;
                 if start.elapsed().as_secs_f64() >= max_wall_s {
                     break;

@@ -19,8 +19,13 @@ fn volume<const D: usize>(ctx: &Ctx<D>, j: usize) -> Real {
     ctx.p.mass[j] / ctx.p.rho[j]
 }
 
-/// Smoothed colour c̄_i = Σ_j (m_j/ρ_j) c_j W_ij (paper eq 12, self term included), with
-/// c_j = 1 on fluid `it.b` and 0 elsewhere (eq 11 read as the usual CSF colour, DESIGN §3).
+/// Smoothed colour c̄_i = Σ_j (m_j/ρ_j) c_j W_ij / Σ_j (m_j/ρ_j) W_ij over fluid particles j
+/// (self term included), with c_j = 1 on fluid `it.b` and 0 elsewhere: paper eq 12 (eq 11 read
+/// as the usual CSF colour, DESIGN §3) with a Shepard denominator. In the bulk the denominator
+/// is 1 to within the lattice sum (5e-3); at walls and in the outer wall layers, whose support
+/// is truncated, it keeps c̄ = 1 or 0 instead of a false colour gradient, which would otherwise
+/// act as a spurious interface along every wall (measured: |n| ≈ 4 % of the interface value and
+/// a tangential force on the fluid beside the wall).
 pub fn smoothed_colour<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, it: &Interface, colour: &mut [Real])
 where
     Dim<D>: DimOps,
@@ -29,15 +34,23 @@ where
     let c = |j: usize| if p.phase[j] == it.b { 1.0 } else { 0.0 };
     colour.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ci)| {
         let hi = p.h[i];
-        let mut s = volume(ctx, i) * c(i) * K::w(0.0, hi);
+        let (mut s, mut norm) = (0.0, 0.0);
+        if p.kind[i] == Kind::Fluid {
+            let w = volume(ctx, i) * K::w(0.0, hi);
+            s += c(i) * w;
+            norm += w;
+        }
         for &j in ctx.nbrs.neighbors(i) {
             let j = j as usize;
-            if c(j) != 0.0 {
-                let r = ctx.domain.min_image(p.x[i] - p.x[j]).norm();
-                s += volume(ctx, j) * K::w(r, hi);
+            if p.kind[j] != Kind::Fluid {
+                continue;
             }
+            let r = ctx.domain.min_image(p.x[i] - p.x[j]).norm();
+            let w = volume(ctx, j) * K::w(r, hi);
+            s += c(j) * w;
+            norm += w;
         }
-        *ci = s;
+        *ci = if norm > 0.0 { s / norm } else { c(i) };
     });
 }
 
