@@ -24,11 +24,12 @@ import os
 import platform
 import sys
 import time
+import warnings
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .scene import Box, Fluid, Scene
+from .scene import Box, Disk, Fluid, Scene
 from .simulation import Simulation
 
 #: name -> builder(particles, threads) -> Simulation
@@ -77,6 +78,41 @@ def single_phase(particles: int, threads: int) -> Simulation:
     water = scene.add_fluid(Fluid("water", density=1000.0, viscosity=1.0e-3, sound_speed=c0))
     scene.add_region(water, Box((0.0, 0.0), (length, length)), velocity=perturbation)
     return scene.build()
+
+
+def _drop_box(particles: int, threads: int, thermal: bool) -> Simulation:
+    """A drop of radius L/4 in a doubly periodic box (Hu & Adams formulation, CSF; with
+    ``thermal`` also the energy equation, sigma(T) and the Marangoni stress in a linear
+    temperature field): the step of issues 3 and 4 at ``particles`` particles."""
+    side = max(12, round(math.sqrt(particles)))
+    dx = 1.0 / side
+    scene = Scene(dim=2, dx=dx, domain_min=(0.0, 0.0), domain_max=(1.0, 1.0), periodic=(True, True),
+                  threads=threads, length_scale=0.25)
+    extra = {"conductivity": 1.0, "heat_capacity": 1.0} if thermal else {}
+    scene.add_fluid(Fluid("outer", density=1.0, viscosity=0.1, **extra))
+    scene.add_fluid(Fluid("drop", density=1.0, viscosity=0.1, **extra))
+    temp = (lambda x: 300.0 + 10.0 * x[:, 1]) if thermal else None
+    scene.add_region("outer", Box((0.0, 0.0), (1.0, 1.0)), temperature=temp)
+    scene.add_region("drop", Disk((0.5, 0.5), 0.25), temperature=temp)
+    if thermal:
+        scene.add_interface(("outer", "drop"), 1.0, dtension_dT=-0.01, T_ref=305.0)
+    else:
+        scene.add_interface(("outer", "drop"), 1.0)
+    with warnings.catch_warnings():  # non-dimensional property values trip the SI plausibility check
+        warnings.simplefilter("ignore", UserWarning)
+        return scene.build()
+
+
+@case("two-phase")
+def two_phase(particles: int, threads: int) -> Simulation:
+    """Static drop with CSF surface tension (colour, normal, curvature passes), issue 3."""
+    return _drop_box(particles, threads, thermal=False)
+
+
+@case("thermocapillary")
+def thermocapillary(particles: int, threads: int) -> Simulation:
+    """Drop in a linear temperature field: CSF + grad T + Marangoni + conduction, issue 4."""
+    return _drop_box(particles, threads, thermal=True)
 
 
 # --------------------------------------------------------------------------------------
