@@ -189,7 +189,7 @@ impl<const D: usize> Particles<D> {
                 return bad("phase", self.phase[i].to_string(), &format!("an index in [0, {})", n_fluids));
             }
         }
-        if !self.kind.iter().any(|k| *k == Kind::Fluid) {
+        if !self.kind.contains(&Kind::Fluid) {
             return Err(SphError::config("particles.kind", "no fluid particle", "at least one particle of kind 0 (fluid)"));
         }
         Ok(())

@@ -113,7 +113,7 @@ where
             .num_threads(cfg.threads)
             .build()
             .map_err(|e| SphError::config("threads", cfg.threads, format!("a thread count the system can start ({e})")))?;
-        let has_walls = particles.kind.iter().any(|k| *k == Kind::Wall);
+        let has_walls = particles.kind.contains(&Kind::Wall);
         if cfg.energy && !particles.temperature.iter().all(|t| t.is_finite() && *t > 0.0) {
             return Err(SphError::config("particles.temperature", "missing or <= 0", "a finite absolute temperature > 0 K for every particle when energy is on"));
         }

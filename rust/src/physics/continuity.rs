@@ -23,6 +23,7 @@ pub fn continuity_pair<const D: usize>(m_j: Real, vij: &VecD<D>, grad_i: &VecD<D
 /// hydrostatic density difference linearised, (ρ_j − ρ_i)_H = −ρ0 g·(x_i − x_j)/c0², so a fluid at
 /// rest under gravity feels none. Applied between particles of the same fluid only.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)] // a pure pair term: every argument is one physical input
 pub fn density_diffusion_fourtakas2019<const D: usize>(delta_h_c0: Real, rho_i: Real, rho_j: Real, hydro: Real, m_j: Real, rij: &VecD<D>, r2: Real, h: Real, grad_i: &VecD<D>) -> Real {
     // (x_j − x_i)·∇_iW = −r_ij·∇_iW ≥ 0
     -2.0 * delta_h_c0 * ((rho_j - rho_i) - hydro) * rij.dot(grad_i) / (r2 + 0.01 * h * h) * m_j / rho_j

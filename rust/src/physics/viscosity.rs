@@ -6,6 +6,7 @@ use crate::{Real, VecD};
 ///
 /// Returns the contribution of one neighbour. `mu_sum` is μ_i + μ_j.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)] // a pure pair term: every argument is one physical input
 pub fn viscosity_morris1997<const D: usize>(
     m_j: Real,
     mu_sum: Real,
