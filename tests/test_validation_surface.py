@@ -44,8 +44,8 @@ def test_paper_formulation_fails_loudly_at_density_ratio_1000():
 
 @pytest.mark.slow
 def test_static_droplet_density_ratio_1000_hu_adams():
-    # Measured at R = 12 dx, t = 6: dp +11.6 % (std 3.5 over the window): the heavy drop's
-    # pressure still rings. Issue 3 tolerance; fails until the ringing is damped.
+    # Measured (Shepard colour): dp error 5.0 / 0.24 / 0.67 % at R = 10 / 15 / 20 dx; before it,
+    # +11.6 % at 12 dx. Issue 3 tolerance at the coarse size.
     row = v.run_static_droplet(COARSE, "ratio1000/hu_adams")
     assert row["error"] < 0.03, row
     assert row["spurious_growth"] < 1.5, row
@@ -128,7 +128,7 @@ def test_interface_fields_are_written(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("variant", ["ratio1", "ratio1/hu_adams", "ratio1000/hu_adams"])
 def test_static_droplet_3_percent_at_20_across(variant):
-    # measured: paper dp +5.7 % (kappa_eff R = 1.068), hu_adams 2.8 %
+    # measured: paper 2.7 %, hu_adams 2.6 %, ratio 1000 / hu_adams 0.67 %
     row = v.run_static_droplet(20, variant)
     assert row["error"] < 0.03, row
     assert row["spurious_growth"] < 1.5, row
