@@ -82,3 +82,21 @@ def test_pendse_esmaeeli_issue_tolerances(variant):
 def test_drop_migration_issue_tolerance_at_the_larger_box():
     row = run_drop_migration(resolution=10, variant="box10")
     assert row["error"] < 0.10, row
+
+
+def test_marangoni_operators_converge_on_fixed_particles():
+    # Held particles (Re = Ma = 0, flat interface): the discrete Marangoni stress, viscous and
+    # conduction operators alone. Measured U_max error 10.6 / 7.2 / 5.3 % at 10 / 15 / 20
+    # across; the Lagrangian run's 28 % is particle disorder (docs/validation.md).
+    coarse = run_pendse_esmaeeli(resolution=10, variant="k1/eulerian")
+    fine = run_pendse_esmaeeli(resolution=15, variant="k1/eulerian")
+    assert fine["error"] < 0.01, fine  # temperature
+    assert fine["error_Umax"] < 0.8 * coarse["error_Umax"], (coarse["error_Umax"], fine["error_Umax"])
+    assert fine["error_u"] < 0.8 * coarse["error_u"], (coarse["error_u"], fine["error_u"])
+    assert fine["error_Umax"] < 0.09, fine
+
+
+@pytest.mark.slow
+def test_marangoni_operators_fixed_particles_issue_tolerance():
+    row = run_pendse_esmaeeli(resolution=20, variant="k1/eulerian")
+    assert row["error"] < 0.01 and row["error_u"] < 0.05 and row["error_Umax"] < 0.03, row

@@ -358,6 +358,7 @@ class Scene:
         cfl: Mapping[str, float] | None = None,
         hydrostatic: bool = False,
         formulation: str | None = None,
+        advection: bool = True,
         csf_threshold: float = DEFAULT_CSF_THRESHOLD,
         length_scale: float | None = None,
         energy: bool | None = None,
@@ -420,6 +421,8 @@ class Scene:
         if formulation is not None and formulation not in FORMULATIONS:
             raise _err("formulation", formulation, f"one of {', '.join(FORMULATIONS)}")
         self._formulation = formulation
+        #: False: particles stay put (Eulerian SPH, creeping flow with a fixed interface only).
+        self.advection = bool(advection)
         self.csf_threshold = _positive("csf_threshold", csf_threshold)
         self.length_scale = None if length_scale is None else _positive("length_scale", length_scale)
         #: Energy equation: None = on when any fluid has a conductivity (thermal.energy_on).
@@ -909,6 +912,10 @@ class Scene:
             config["cfl"].pop("capillary", None)
         if self.formulation != "paper" or self.interfaces:
             config["formulation"] = self.formulation
+        if not self.advection:
+            if self.formulation != "paper":
+                raise _err("advection", False, "True unless formulation = 'paper' (fixed particles need the continuity density)")
+            config["advection"] = False
         if self.interfaces:
             index = {f.name: k for k, f in enumerate(fluids)}
             config["interfaces"] = [

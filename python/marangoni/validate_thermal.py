@@ -245,9 +245,13 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
     err_T / 0.01, err_u / 0.05 and err_U / 0.03 times its tolerance... no: ``error`` = err_T (the
     relative L2 error of T - T_c); the row also holds ``error_u`` (relative L2 of |u|) and
     ``error_Umax`` (interface velocity amplitude) and the dimensionless U_max mu2/(T_0|sigma_T|)."""
-    if variant not in PE_VARIANTS:
-        raise ValueError(f"variant = {variant!r}: must be one of {', '.join(PE_VARIANTS)}")
-    af, bf, lam, mur = PE_VARIANTS[variant]
+    base, _, flavour = variant.partition("/")
+    if base not in PE_VARIANTS or flavour not in ("", "eulerian"):
+        raise ValueError(f"variant = {variant!r}: must be one of {', '.join(PE_VARIANTS)}, optionally with '/eulerian'")
+    # "/eulerian": particles held in place (Re = Ma = 0 exactly, flat interface), which
+    # separates the discrete Marangoni/viscous operators from Lagrangian particle disorder.
+    eulerian = flavour == "eulerian"
+    af, bf, lam, mur = PE_VARIANTS[base]
     P = PE
     L = P["L"]
     a, b = af * L, bf * L
@@ -262,7 +266,7 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
                                  T_h=P["T_h"], T_c=P["T_c"], T_0=P["T_0"], sigma_T=P["sigma_T"])
     Tif = (lam * P["T_c"] * b + P["T_h"] * a) / (a + lam * b)  # mean interface temperature
     scene = Scene(dim=2, dx=dx, domain_min=[-L, 0.0], domain_max=[L, a + b], periodic=[True, False],
-                  threads=threads, length_scale=a)
+                  threads=threads, length_scale=a, **({"formulation": "paper", "advection": False} if eulerian else {}))
     # 10 U (0.01 m/s) went unstable (density +100 % near the interface by t ~ 0.2 s at
     # resolution 10); 0.5 m/s keeps the density variation ~0.05 %
     c0 = max(500.0 * U, 0.5)
@@ -457,6 +461,6 @@ THERMAL_VALIDATIONS: dict[str, tuple[Callable[..., Any], tuple[int, ...], str]] 
 THERMAL_DEFAULT_VARIANTS: dict[str, tuple[str | None, ...]] = {
     "two-slab": ("k4", "k0.25"),
     "wall-conduction": ("fixed", "adiabatic"),
-    "pendse-esmaeeli": ("k1", "k0.2", "unequal"),
+    "pendse-esmaeeli": ("k1", "k0.2", "unequal", "k1/eulerian"),
     "drop-migration": ("box6", "box10", "box6/no_marangoni"),
 }

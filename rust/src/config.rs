@@ -162,6 +162,10 @@ pub struct Config<const D: usize> {
     pub dt_override: bool,
     /// δ of the density diffusion term (δ-SPH; 0 switches it off, 0.1 is usual).
     pub density_diffusion: Real,
+    /// Move the particles with the flow (true, the Lagrangian method). False keeps them in
+    /// place (Eulerian SPH): valid only for creeping flow with a fixed interface (Re, Ma → 0,
+    /// no convection); it isolates the discrete operators from particle disorder.
+    pub advection: bool,
     /// Worker threads (0: all cores).
     pub threads: usize,
     /// Verlet skin of the neighbour list as a fraction of the kernel support (0: rebuild
@@ -203,6 +207,7 @@ impl<const D: usize> Config<D> {
             dt_fixed: None,
             dt_override: false,
             density_diffusion: 0.0,
+            advection: true,
             threads: 0,
             neighbor_skin: 0.1,
             resort_every: 10,

@@ -287,7 +287,9 @@ where
     fn advance(&mut self, dt: Real) -> Result<()> {
         let t0 = Instant::now();
         kick(&mut self.p, 0.5 * dt);
-        drift(&mut self.p, dt, &self.cfg.domain);
+        if self.cfg.advection {
+            drift(&mut self.p, dt, &self.cfg.domain);
+        }
         self.timings.integrate += t0.elapsed().as_secs_f64();
         match self.cfg.kernel {
             KernelKind::CubicSpline => self.advance_rates::<CubicSpline>(dt)?,

@@ -99,7 +99,7 @@ fn vec_d<const D: usize>(v: &[f64], field: &str) -> PyResult<VecD<D>> {
 fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     check_keys(
         c,
-        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled", "neighbor_skin", "energy", "energy_terms"],
+        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled", "neighbor_skin", "energy", "energy_terms", "advection"],
         "config.",
     )?;
     let dom: Bound<PyDict> = req(c, "domain", "config.")?;
@@ -223,6 +223,9 @@ fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
             pressure_work: opt(&et, "pressure_work", "config.energy_terms.")?.unwrap_or(false),
             viscous_dissipation: opt(&et, "viscous_dissipation", "config.energy_terms.")?.unwrap_or(false),
         };
+    }
+    if let Some(v) = opt(c, "advection", "config.")? {
+        cfg.advection = v;
     }
     if let Some(v) = opt(c, "neighbor_skin", "config.")? {
         cfg.neighbor_skin = v;
