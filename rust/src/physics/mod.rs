@@ -4,10 +4,11 @@
 //! `#[inline]` function named after its source and (b) the pass that loops over neighbours.
 //! The step function in [`crate::simulation`] decides which passes run, so a scene pays only
 //! for the physics it switches on.
-use crate::config::{Config, FluidProps};
+use crate::config::{ArtificialViscosity, Config, FluidProps, WallSlip};
 use crate::eos::Tait;
 use crate::neighbors::{Domain, NeighborList};
 use crate::particles::Particles;
+use crate::{Real, VecD};
 
 pub mod continuity;
 pub mod heat;
@@ -35,6 +36,35 @@ impl<const D: usize> Ctx<'_, D> {
     #[inline]
     pub fn fluid(&self, i: usize) -> &FluidProps {
         &self.cfg.fluids[self.p.phase[i] as usize]
+    }
+
+    /// Neighbours j of particle i closer than `reach`, with r_ij = x_i − x_j (minimum image)
+    /// and r². The list carries a Verlet skin, so passes filter by their own kernel support.
+    #[inline]
+    pub fn neighbors_within(&self, i: usize, reach: Real) -> impl Iterator<Item = (usize, VecD<D>, Real)> + '_ {
+        let xi = self.p.x[i];
+        let reach2 = reach * reach;
+        self.nbrs.neighbors(i).iter().filter_map(move |&j| {
+            let j = j as usize;
+            let rij = self.domain.min_image(xi - self.p.x[j]);
+            let r2 = rij.norm_squared();
+            (r2 < reach2).then_some((j, rij, r2))
+        })
+    }
+}
+
+/// The configuration switches the two momentum passes read.
+pub(crate) struct ForceSwitches<const D: usize> {
+    pub av: ArtificialViscosity,
+    pub use_av: bool,
+    pub no_slip: bool,
+    pub gravity: VecD<D>,
+}
+
+impl<const D: usize> ForceSwitches<D> {
+    pub fn of(cfg: &Config<D>) -> Self {
+        let av = cfg.artificial_viscosity;
+        ForceSwitches { av, use_av: av.alpha > 0.0 || av.beta > 0.0, no_slip: cfg.wall_slip == WallSlip::NoSlip, gravity: cfg.gravity }
     }
 }
 

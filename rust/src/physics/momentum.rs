@@ -1,7 +1,6 @@
 //! The fused momentum pass (paper eq 6): pressure, artificial and laminar viscosity, body force.
 use super::viscosity::{artificial_viscosity_monaghan1992, viscosity_morris1997};
-use super::{Ctx, MIN_ROWS};
-use crate::config::WallSlip;
+use super::{Ctx, ForceSwitches, MIN_ROWS};
 use crate::dim::{Dim, DimOps};
 use crate::kernel::Kernel;
 use crate::particles::Kind;
@@ -22,10 +21,7 @@ where
     Dim<D>: DimOps,
 {
     let p = ctx.p;
-    let av = ctx.cfg.artificial_viscosity;
-    let use_av = av.alpha > 0.0 || av.beta > 0.0;
-    let no_slip = ctx.cfg.wall_slip == WallSlip::NoSlip;
-    let g = ctx.cfg.gravity;
+    let ForceSwitches { av, use_av, no_slip, gravity: g } = ForceSwitches::of(ctx.cfg);
     a.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ai)| {
         if p.kind[i] != Kind::Fluid {
             *ai = VecD::<D>::zeros();

@@ -1,7 +1,6 @@
 //! The multiphase formulation of Hu & Adams (2006, J. Comput. Phys. 213, 844).
 use super::viscosity::artificial_viscosity_monaghan1992;
-use super::{Ctx, MIN_ROWS};
-use crate::config::WallSlip;
+use super::{Ctx, ForceSwitches, MIN_ROWS};
 use crate::dim::{Dim, DimOps};
 use crate::kernel::Kernel;
 use crate::particles::Kind;
@@ -43,27 +42,19 @@ where
     Dim<D>: DimOps,
 {
     let p = ctx.p;
-    let av = ctx.cfg.artificial_viscosity;
-    let use_av = av.alpha > 0.0 || av.beta > 0.0;
-    let no_slip = ctx.cfg.wall_slip == WallSlip::NoSlip;
-    let g = ctx.cfg.gravity;
+    let ForceSwitches { av, use_av, no_slip, gravity: g } = ForceSwitches::of(ctx.cfg);
     a.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ai)| {
         if p.kind[i] != Kind::Fluid {
             *ai = VecD::<D>::zeros();
             return;
         }
-        let (xi, vi, rhoi, pi, hi, mi) = (p.x[i], p.v[i], p.rho[i], p.p[i], p.h[i], p.mass[i]);
+        let (vi, rhoi, pi, hi, mi) = (p.v[i], p.rho[i], p.p[i], p.h[i], p.mass[i]);
         let vol_i = mi / rhoi;
-        let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         let mui = p.mu[i];
         let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
         let mut acc = VecD::<D>::zeros();
-        for &j in ctx.nbrs.neighbors(i) {
-            let j = j as usize;
-            let rij = ctx.domain.min_image(xi - p.x[j]);
-            let r2 = rij.norm_squared();
-            // Skip the Verlet skin (and coincident particles).
-            if r2 >= support2 || r2 == 0.0 {
+        for (j, rij, r2) in ctx.neighbors_within(i, K::SUPPORT * hi) {
+            if r2 == 0.0 {
                 continue;
             }
             let r = r2.sqrt();
