@@ -49,14 +49,22 @@ where
             *di = 0.0;
             return;
         }
-        let (vi, hi, rhoi, phase) = (p.v[i], p.h[i], p.rho[i], p.phase[i]);
+        let (xi, vi, hi, rhoi, phase) = (p.x[i], p.v[i], p.h[i], p.rho[i], p.phase[i]);
         let fluid = &ctx.cfg.fluids[phase as usize];
         let delta_h_c0 = delta * hi * fluid.c0;
         let hydro_scale = fluid.rho0 / (fluid.c0 * fluid.c0);
+        let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         let mut s_dh = p.mass[i] * K::dw_dh(0.0, hi);
         let mut dr = 0.0;
         let mut diff = 0.0;
-        for (j, rij, r2) in ctx.neighbors_within(i, K::SUPPORT * hi) {
+        for &j in ctx.nbrs.neighbors(i) {
+            let j = j as usize;
+            let rij = ctx.domain.min_image(xi - p.x[j]);
+            let r2 = rij.norm_squared();
+            // The list carries a Verlet skin: skip candidates beyond this kernel's support.
+            if r2 >= support2 {
+                continue;
+            }
             let r = r2.sqrt();
             let gw = K::grad(&rij, r, hi);
             dr += continuity_pair(p.mass[j], &(vi - p.v[j]), &gw);

@@ -57,9 +57,16 @@ where
             *dti = 0.0;
             return;
         }
-        let (vi, hi, rhoi, ti, ki, mui) = (p.v[i], p.h[i], p.rho[i], p.temperature[i], p.conductivity[i], p.mu[i]);
+        let (xi, vi, hi, rhoi, ti, ki, mui) = (p.x[i], p.v[i], p.h[i], p.rho[i], p.temperature[i], p.conductivity[i], p.mu[i]);
+        let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         let (mut cond, mut div_v, mut phi) = (0.0, 0.0, 0.0);
-        for (j, rij, r2) in ctx.neighbors_within(i, K::SUPPORT * hi) {
+        for &j in ctx.nbrs.neighbors(i) {
+            let j = j as usize;
+            let rij = ctx.domain.min_image(xi - p.x[j]);
+            let r2 = rij.norm_squared();
+            if r2 >= support2 {
+                continue;
+            }
             let gw = K::grad(&rij, r2.sqrt(), hi);
             let r_dot_grad = rij.dot(&gw);
             let is_wall = p.kind[j] == Kind::Wall;

@@ -8,7 +8,7 @@ use crate::config::{ArtificialViscosity, Config, FluidProps, WallSlip};
 use crate::eos::Tait;
 use crate::neighbors::{Domain, NeighborList};
 use crate::particles::Particles;
-use crate::{Real, VecD};
+use crate::VecD;
 
 pub mod continuity;
 pub mod heat;
@@ -38,19 +38,6 @@ impl<const D: usize> Ctx<'_, D> {
         &self.cfg.fluids[self.p.phase[i] as usize]
     }
 
-    /// Neighbours j of particle i closer than `reach`, with r_ij = x_i − x_j (minimum image)
-    /// and r². The list carries a Verlet skin, so passes filter by their own kernel support.
-    #[inline]
-    pub fn neighbors_within(&self, i: usize, reach: Real) -> impl Iterator<Item = (usize, VecD<D>, Real)> + '_ {
-        let xi = self.p.x[i];
-        let reach2 = reach * reach;
-        self.nbrs.neighbors(i).iter().filter_map(move |&j| {
-            let j = j as usize;
-            let rij = self.domain.min_image(xi - self.p.x[j]);
-            let r2 = rij.norm_squared();
-            (r2 < reach2).then_some((j, rij, r2))
-        })
-    }
 }
 
 /// The configuration switches the two momentum passes read.

@@ -48,13 +48,18 @@ where
             *ai = VecD::<D>::zeros();
             return;
         }
-        let (vi, rhoi, pi, hi, mi) = (p.v[i], p.rho[i], p.p[i], p.h[i], p.mass[i]);
+        let (xi, vi, rhoi, pi, hi, mi) = (p.x[i], p.v[i], p.rho[i], p.p[i], p.h[i], p.mass[i]);
         let vol_i = mi / rhoi;
+        let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         let mui = p.mu[i];
         let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
         let mut acc = VecD::<D>::zeros();
-        for (j, rij, r2) in ctx.neighbors_within(i, K::SUPPORT * hi) {
-            if r2 == 0.0 {
+        for &j in ctx.nbrs.neighbors(i) {
+            let j = j as usize;
+            let rij = ctx.domain.min_image(xi - p.x[j]);
+            let r2 = rij.norm_squared();
+            // Skip the Verlet skin (and coincident particles).
+            if r2 >= support2 || r2 == 0.0 {
                 continue;
             }
             let r = r2.sqrt();

@@ -68,13 +68,20 @@ where
 {
     let p = ctx.p;
     let sweep = |i: usize, with_t: bool| -> (VecD<D>, VecD<D>) {
-        let (hi, ci, ti) = (p.h[i], colour[i], p.temperature[i]);
+        let (xi, hi, ci, ti) = (p.x[i], p.h[i], colour[i], p.temperature[i]);
+        let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         let mut n = VecD::<D>::zeros();
         let mut gt = VecD::<D>::zeros();
         let mut m = MatD::<D>::zeros();
-        for (j, rij, r2) in ctx.neighbors_within(i, K::SUPPORT * hi) {
+        for &j in ctx.nbrs.neighbors(i) {
+            let j = j as usize;
             let dc = colour[j] - ci;
             if dc == 0.0 && !with_t {
+                continue;
+            }
+            let rij = ctx.domain.min_image(xi - p.x[j]);
+            let r2 = rij.norm_squared();
+            if r2 >= support2 {
                 continue;
             }
             let vj = volume(ctx, j);
