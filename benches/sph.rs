@@ -221,7 +221,7 @@ fn bench_gather_rates(c: &mut Criterion) {
                             if with_density {
                                 density_rate::<CubicSpline, 2>(black_box(&ctx), false, &mut f, &mut drho);
                             }
-                            acceleration::<CubicSpline, 2>(black_box(&ctx), false, &mut a);
+                            acceleration::<CubicSpline, 2>(black_box(&ctx), false, &[], &mut a);
                         })
                     })
                 });

@@ -80,6 +80,18 @@ def test_base_case_builds():
     assert set(np.unique(p["phase"][p["kind"] == 0])) == {0, 1}
 
 
+def test_laplace_gauge_key_reaches_the_scene_and_the_config():
+    text, _ = insert_after(BASE, "velocity_scale = 1.0", "laplace_gauge = true")
+    with_interface = text + '\n[[interface]]\nfluids = ["water", "oil"]\ntension = 0.07\n'
+    scene, _ = load_case_text(with_interface, "g.toml")
+    assert scene.laplace_gauge is True
+    config, _ = scene.arrays()
+    assert config["laplace_gauge"] is True
+    assert load_case_text(BASE, "b.toml")[0].laplace_gauge is False
+    with pytest.raises(CaseError, match="laplace_gauge"):
+        load_case_text(replace_line(text, "laplace_gauge", "laplace_gauge = 1"), "c.toml")
+
+
 def test_shipped_cases_parse_and_are_small():
     names = dict(list_cases())
     assert {"poiseuille", "hydrostatic"} <= set(names)

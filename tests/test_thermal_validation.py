@@ -55,6 +55,17 @@ def test_drop_migration_sign_switch_and_force_balance():
     assert abs(off["U"]) < 0.02 * on["U"], (on["U"], off["U"])
 
 
+def test_drop_migration_with_the_laplace_gauge_box_study():
+    # With the Laplace-pressure gauge the drop's inner pressure sigma/R no longer acts on the
+    # deforming arrangement and resists the circulation (U/U_2D 0.82 -> 1.05 in the 10 R box
+    # at R = 8 dx). Box-size study: the confined box is the slower one.
+    small = run_drop_migration(resolution=8, variant="box6/gauge", surface_force=False)
+    large = run_drop_migration(resolution=8, variant="box10/gauge", surface_force=False)
+    assert large["moves_to_hot"] and large["interface_flow_hot_to_cold"], large
+    assert abs(large["U_over_U2D"] - 1.0) < 0.10, large
+    assert small["U"] < large["U"], (small["U_over_U2D"], large["U_over_U2D"])
+
+
 def test_ma_bothe_drop_reaches_a_steady_plateau():
     # Herrmann / Ma & Bothe: Re = Ma = 0.72, property ratios 0.5. The terminal velocity is
     # steady; before the closed-interface balance the CSF's own net force swung it by +-50 %
@@ -96,7 +107,9 @@ def test_pendse_esmaeeli_issue_tolerances(variant):
 
 @pytest.mark.slow
 def test_drop_migration_issue_tolerance_at_the_larger_box():
-    row = run_drop_migration(resolution=10, variant="box10")
+    # measured: U/U_2D = 1.001 (box 10 R) and 0.971 (6 R) at R = 12 dx with the gauge;
+    # 0.78 without it (docs/validation.md)
+    row = run_drop_migration(resolution=12, variant="box10/gauge")
     assert row["error"] < 0.10, row
 
 

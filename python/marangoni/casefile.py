@@ -25,6 +25,7 @@ A case file holds one scene and its run options, in SI units::
     formulation = "hu_adams" # "paper" (eqs 5-6) or "hu_adams" (Hu & Adams 2006); default: hu_adams with an interface
     csf_threshold = 1.0e-4   # CSF normal threshold xi = csf_threshold / h (paper eq 15)
     csf_balance = true       # remove the net surface force of a closed interface
+    laplace_gauge = false    # carry the mean Laplace pressure as a pressure gauge (drops near rest)
     length_scale = 2.5e-4    # drop radius R [m] for the default sound speed with an interface
                              # (default: the smallest disk radius among the regions)
 
@@ -327,7 +328,7 @@ class _Reader:
 SIMULATION_KEYS = (
     "dim", "dx", "t_end", "output_every", "scheme", "h_factor", "kernel", "smoothing", "artificial_viscosity",
     "density_diffusion", "velocity_scale", "hydrostatic", "wall_layers", "wall_slip", "threads", "dt", "dt_override", "cfl", "max_wall_s",
-    "formulation", "csf_threshold", "csf_balance", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
+    "formulation", "csf_threshold", "csf_balance", "laplace_gauge", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
     *CASE_SIMULATION_KEYS,
 )
 DOMAIN_KEYS = ("min", "max", "periodic", "gravity")
@@ -433,6 +434,8 @@ def _parse(text: str, path: str) -> tuple[Scene, dict[str, Any]]:
         kw["csf_threshold"] = num("csf_threshold", lo=0.0, lo_open=True)
     if "csf_balance" in sim:
         kw["csf_balance"] = rd.boolean(S, None, ["csf_balance"], sim["csf_balance"])
+    if "laplace_gauge" in sim:
+        kw["laplace_gauge"] = rd.boolean(S, None, ["laplace_gauge"], sim["laplace_gauge"])
     if "wetting_model" in sim:
         kw["wetting_model"] = rd.choice(S, None, ["wetting_model"], sim["wetting_model"], list(WETTING_MODELS))
     if "wetting_blend" in sim:
@@ -731,6 +734,8 @@ def scene_to_toml(scene: Scene, run_options: dict[str, Any] | None = None) -> st
     sim["csf_threshold"] = d["csf_threshold"]
     if not d["csf_balance"]:
         sim["csf_balance"] = False
+    if d.get("laplace_gauge"):
+        sim["laplace_gauge"] = True
     if any(w.get("contact_angle") for w in d["walls"]):
         sim["wetting_model"] = d["wetting_model"]
         sim["wetting_blend"] = d["wetting_blend"]

@@ -435,6 +435,14 @@ class Scene:
         curvature errors leave a net force that can rival the Marangoni propulsion (see
         ``rust/src/physics/surface_tension.rs``). Skipped while the interface touches a wall
         and in scenes with wetting walls.
+    laplace_gauge: carry the mean Laplace pressure sigma_0 kappa_mean of the interface as a
+        pressure gauge on the minority phase (False, default; see docs/physics.md). The
+        pressure operator then no longer acts on the full capillary pressure inside a drop,
+        whose kernel-moment error biases a drop at rest (static Delta p error falls with
+        resolution with it, rises without) and resists the circulation inside a migrating
+        drop. It also removes the positive pressure that keeps the drop's particles ordered:
+        long runs of a moving drop (Ma & Bothe) degrade with it. Ignored in scenes with
+        wetting walls; walls are assumed to touch the more numerous phase.
     wetting_blend: weight in [0, 1] of the contact-angle direction on fluid interface
         particles near a wetting wall (0: on the wall particles only; see marangoni.wetting).
     length_scale: capillary length R [m] for the default sound speed of scenes with an
@@ -482,6 +490,7 @@ class Scene:
         particle_shifting: Mapping[str, float] | None = None,
         csf_threshold: float = DEFAULT_CSF_THRESHOLD,
         csf_balance: bool = True,
+        laplace_gauge: bool = False,
         wetting_blend: float = 1.0,
         wetting_model: str = "adhesion",
         length_scale: float | None = None,
@@ -560,6 +569,9 @@ class Scene:
         if not isinstance(csf_balance, (bool, np.bool_)):
             raise _err("csf_balance", csf_balance, "True or False")
         self.csf_balance = bool(csf_balance)
+        if not isinstance(laplace_gauge, (bool, np.bool_)):
+            raise _err("laplace_gauge", laplace_gauge, "True or False")
+        self.laplace_gauge = bool(laplace_gauge)
         self.wetting_blend = _finite("wetting_blend", wetting_blend)
         if not 0.0 <= self.wetting_blend <= 1.0:
             raise _err("wetting_blend", wetting_blend, "a number in [0, 1] (0: contact angle on the wall particles only)")
@@ -1212,6 +1224,7 @@ class Scene:
             ]
             config["csf_threshold"] = self.csf_threshold
             config["csf_balance"] = self.csf_balance
+            config["laplace_gauge"] = self.laplace_gauge
             if any(w.contact_angle is not None for w in self.walls):
                 config["wetting_blend"] = self.wetting_blend
                 config["wetting_model"] = self.wetting_model
@@ -1320,6 +1333,7 @@ class Scene:
             "formulation": self.formulation,
             "csf_threshold": self.csf_threshold,
             "csf_balance": self.csf_balance,
+            "laplace_gauge": self.laplace_gauge,
             "wetting_blend": self.wetting_blend,
             "wetting_model": self.wetting_model,
             "length_scale": self.length_scale,

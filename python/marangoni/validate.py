@@ -374,8 +374,9 @@ SURFACE_BACKGROUND_PRESSURE = 1.0
 
 
 def parse_variant(variant: str | None) -> tuple[int, str]:
-    """``"ratio1"``, ``"ratio1000"``, optionally ``"/hu_adams"`` (or ``"/paper"``); a bare
-    formulation name means ratio 1.  Returns ``(density_ratio, formulation)``."""
+    """``"ratio1"``, ``"ratio1000"``, optionally ``"/hu_adams"`` (or ``"/paper"``) and
+    ``"/gauge"`` (the Laplace-pressure gauge, :func:`uses_gauge`); a bare formulation name means
+    ratio 1.  Returns ``(density_ratio, formulation)``."""
     ratio, form = 1, "paper"
     for part in (variant or "ratio1").replace("-", "/").split("/"):
         if part.startswith("ratio"):
@@ -385,15 +386,21 @@ def parse_variant(variant: str | None) -> tuple[int, str]:
                 raise ValueError(f"variant = {variant!r}: density ratio must be an integer, e.g. ratio1000") from None
         elif part in FORMULATION_NAMES:
             form = part
-        elif part not in ("", "fixed"):
-            raise ValueError(f"variant = {variant!r}: must look like 'ratio1', 'ratio1000', 'ratio1000/hu_adams'")
+        elif part not in ("", "fixed", "gauge"):
+            raise ValueError(f"variant = {variant!r}: must look like 'ratio1', 'ratio1000', 'ratio1000/hu_adams', "
+                             "optionally with '/gauge'")
     if ratio not in DROP_FLUIDS:
         raise ValueError(f"variant = {variant!r}: density ratio must be one of {sorted(DROP_FLUIDS)}")
     return ratio, form
 
 
-def _variant_name(ratio: int, formulation: str) -> str:
-    return f"ratio{ratio}" + ("" if formulation == "paper" else f"/{formulation}")
+def uses_gauge(variant: str | None) -> bool:
+    """Whether a variant asks for ``Scene(laplace_gauge=True)`` (a ``/gauge`` part)."""
+    return "gauge" in (variant or "").replace("-", "/").split("/")
+
+
+def _variant_name(ratio: int, formulation: str, gauge: bool = False) -> str:
+    return f"ratio{ratio}" + ("" if formulation == "paper" else f"/{formulation}") + ("/gauge" if gauge else "")
 
 
 def _two_phase_scene(resolution: int, ratio: int, formulation: str, threads: int, inner: Any,
@@ -515,7 +522,9 @@ def run_static_droplet(resolution: int = 15, variant: str = "ratio1", threads: i
     quarter's max |v| with the second quarter's (bounded: ~1 or below)."""
     ratio, form = parse_variant(variant)
     R, sigma, L = SURFACE["radius"], SURFACE["sigma"], SURFACE["length"]
+    gauge = uses_gauge(variant)
     scene = _two_phase_scene(resolution, ratio, form, threads, Disk([0.5 * L, 0.5 * L], R), dt=dt, dt_override=dt_override,
+                             laplace_gauge=gauge,
                              background_pressure=background_pressure)
     sim = scene.build()
     core = sim.core
@@ -539,7 +548,7 @@ def run_static_droplet(resolution: int = 15, variant: str = "ratio1", threads: i
     q = samples // 4
     spurious = float(np.max(vmax[window]))
     lim = core.dt_limits()
-    return {"case": "static-droplet", "variant": _variant_name(ratio, form), "resolution": resolution,
+    return {"case": "static-droplet", "variant": _variant_name(ratio, form, gauge), "resolution": resolution,
             "particles": int(core.n_particles), "steps": steps, "wall_s": wall_s, "error": abs(dp_mean - ref) / ref,
             "dp": dp_mean, "dp_ref": ref, "dp_std": float(np.std(dp[window])), "density_ratio": ratio, "formulation": form,
             "t_end": t_end, "spurious_speed": spurious, "spurious_ca": spurious * _max_viscosity(ratio) / sigma,
@@ -571,8 +580,9 @@ def run_square_droplet(resolution: int = 15, variant: str = "ratio1", threads: i
     R0, sigma, L = SURFACE["radius"], SURFACE["sigma"], SURFACE["length"]
     r_eq = 2 * R0 / math.sqrt(math.pi)
     mu = SQUARE["mu"]
+    gauge = uses_gauge(variant)
     scene = _two_phase_scene(resolution, ratio, form, threads, Box([0.5 - R0, 0.5 - R0], [0.5 + R0, 0.5 + R0]),
-                             mu=(mu, mu), length_scale=r_eq)
+                             mu=(mu, mu), length_scale=r_eq, laplace_gauge=gauge)
     sim = scene.build()
     core = sim.core
     t_end = t_end if t_end is not None else SQUARE["t_end"]
@@ -596,7 +606,7 @@ def run_square_droplet(resolution: int = 15, variant: str = "ratio1", threads: i
     ref = sigma / r_eq
     ke = np.asarray(ke)
     tail = max(samples // 10, 1)
-    return {"case": "square-droplet", "variant": _variant_name(ratio, form), "resolution": resolution,
+    return {"case": "square-droplet", "variant": _variant_name(ratio, form, gauge), "resolution": resolution,
             "particles": int(core.n_particles), "steps": steps, "wall_s": wall_s, "error": abs(dp_mean - ref) / ref,
             "dp": dp_mean, "dp_ref": ref, "r_eq": r_eq, "mean_radius": float(np.nanmean(radii)),
             "circularity": float((np.nanmax(radii) - np.nanmin(radii)) / np.nanmean(radii)),
@@ -802,8 +812,9 @@ def run_oscillating_droplet(resolution: int = 15, variant: str = "ratio1", threa
     period = lamb_period_2d(n, sigma, rho_d, rho_o, R)
     s_visc = viscous_drop_mode_2d(n, sigma, rho_d, mu, rho_o, mu, R)
     period_visc, gamma_visc = 2 * math.pi / s_visc.imag, -s_visc.real
+    gauge = uses_gauge(variant)
     scene = _two_phase_scene(resolution, ratio, form, threads, Disk([0.5 * L, 0.5 * L], R * (1 + eps)), mu=(mu, mu),
-                             length=L, length_scale=R)
+                             length=L, length_scale=R, laplace_gauge=gauge)
     config, particles = scene.arrays()
     rel = particles["position"] - 0.5 * L
     theta = np.arctan2(rel[:, 1], rel[:, 0])
@@ -838,7 +849,7 @@ def run_oscillating_droplet(resolution: int = 15, variant: str = "ratio1", threa
     spp = p["samples_per_period"]
     detr = aniso - np.polyval(np.polyfit(times, aniso, 1), times)
     first, last = np.abs(detr[:spp]).mean(), np.abs(detr[-spp:]).mean()
-    return {"case": "oscillating-droplet", "variant": _variant_name(ratio, form), "resolution": resolution,
+    return {"case": "oscillating-droplet", "variant": _variant_name(ratio, form, gauge), "resolution": resolution,
             "particles": int(core.n_particles), "steps": steps, "wall_s": wall_s,
             "error": abs(t_damped - period_visc) / period_visc, "period_damped": t_damped,
             "period_viscous_theory": period_visc, "damping_rate": g, "damping_rate_theory": gamma_visc,
@@ -920,8 +931,8 @@ VALIDATIONS: dict[str, tuple[Callable[..., Any], tuple[int, ...], str]] = {
 DEFAULT_VARIANTS: dict[str, tuple[str | None, ...]] = {
     "hydrostatic": ("fixed",),
     "poiseuille": ("fixed",),
-    "static-droplet": ("ratio1", "ratio1/hu_adams", "ratio1000", "ratio1000/hu_adams"),
-    "square-droplet": ("ratio1", "ratio1/hu_adams"),
+    "static-droplet": ("ratio1", "ratio1/hu_adams", "ratio1000", "ratio1000/hu_adams", "ratio1/gauge"),
+    "square-droplet": ("ratio1", "ratio1/hu_adams", "ratio1/hu_adams/gauge"),
     "oscillating-droplet": ("ratio1", "ratio1/hu_adams"),
     "stability-edge": (None,),
     "channel-inflow": ("parabolic", "uniform"),
@@ -946,10 +957,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--resolutions", type=int, nargs="+", help="particles across the characteristic length")
     ap.add_argument("--variant", default=None,
                     help="scheme variant: fixed, grad_h, wendland (single phase); ratio1, ratio1000, "
-                         "ratio1000/hu_adams (surface tension); parabolic, uniform, optionally /held "
+                         "ratio1000/hu_adams, optionally /gauge (surface tension); parabolic, uniform, optionally /held "
                          "(channel-inflow); characteristic, held (outlet-reflection); k1, k0.2, unequal, "
-                         "optionally /eulerian or /shifting (pendse-esmaeeli); box6, box10 "
-                         "(drop-migration); box8, box12 (ma-bothe); default: each validation's own list")
+                         "optionally /eulerian or /shifting (pendse-esmaeeli); box6, box10, optionally /gauge "
+                         "(drop-migration); box8, box12, optionally /gauge (ma-bothe); default: each validation's own list")
     ap.add_argument("--threads", type=int, default=0)
     args = ap.parse_args(argv)
     names = args.names or list(VALIDATIONS)

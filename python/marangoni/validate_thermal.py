@@ -349,7 +349,7 @@ def ygb_2d_velocity(sigma_T: float, G: float, R: float, mu_o: float, mu_d: float
 #: Unbounded U_2D = U_ref / (2 (1 + 1)(1 + 1)) = U_ref / 8 = 0.0125.
 DROP = {"R": 1.0, "rho": 1.0, "mu": 1.0, "k": 1.0, "cp": 1.0, "G": 1.0, "sigma_T": -0.1, "sigma_0": 4.0, "T_mid": 10.0}
 #: variant -> box edge in drop radii (square periodic-x box, walls top and bottom).
-DROP_BOXES = {"box6": 6.0, "box10": 10.0, "box6/no_marangoni": 6.0}
+DROP_BOXES = {"box6": 6.0, "box10": 10.0, "box6/no_marangoni": 6.0, "box6/gauge": 6.0, "box10/gauge": 10.0}
 #: Terminal velocity: the mean drop velocity over [0.6, 1] t_end, t_end in R^2/nu.
 DROP_T_END = 4.0
 
@@ -389,6 +389,7 @@ def run_drop_migration(resolution: int = 8, variant: str = "box6", threads: int 
     D = DROP
     box = DROP_BOXES[variant]
     marangoni = not variant.endswith("no_marangoni")
+    gauge = variant.endswith("/gauge")  # Scene(laplace_gauge=True), docs/physics.md
     R = D["R"]
     dx = R / resolution
     Lb = box * R
@@ -396,7 +397,7 @@ def run_drop_migration(resolution: int = 8, variant: str = "box6", threads: int 
     G = D["G"]
     props = (D["rho"], D["mu"], D["k"], D["cp"])
     scene = _migration_scene(dx, Lb, R, G, D["T_mid"], {"outer": props, "drop": props}, D["sigma_0"], sigma_T,
-                             threads=threads, velocity_scale=abs(D["sigma_T"]) * G * R / D["mu"])
+                             threads=threads, velocity_scale=abs(D["sigma_T"]) * G * R / D["mu"], laplace_gauge=gauge)
     sim = _build(scene)
     core = sim.core
     nu = D["mu"] / D["rho"]
@@ -455,7 +456,7 @@ def run_drop_migration(resolution: int = 8, variant: str = "box6", threads: int 
 MA_BOTHE = {"R": 1.44e-3, "rho": 500.0, "mu": 0.024, "k": 2.4e-6, "cp": 1.0e-4, "ratio": 0.5, "G": 200.0,
             "sigma_T": -0.002, "sigma_0": 0.01, "T_mid": 290.0}
 #: variant -> square box edge in drop radii (periodic x, fixed-T walls top and bottom).
-MA_BOTHE_BOXES = {"box8": 8.0, "box12": 12.0}
+MA_BOTHE_BOXES = {"box8": 8.0, "box12": 12.0, "box8/gauge": 8.0, "box12/gauge": 12.0}
 #: Simulated time in t_ref = R / U_ref (the viscous and thermal times R^2/nu = R^2/alpha are 0.72 t_ref).
 MA_BOTHE_T_END = 4.0
 
@@ -477,7 +478,7 @@ def run_ma_bothe(resolution: int = 8, variant: str = "box8", threads: int = 0, t
     U_ref = abs(P["sigma_T"]) * G * R / P["mu"]
     fluids = {name: tuple(f * P[key] for key in ("rho", "mu", "k", "cp")) for name, f in (("outer", 1.0), ("drop", q))}
     scene = _migration_scene(dx, Lb, R, G, P["T_mid"], fluids, P["sigma_0"], P["sigma_T"], threads=threads,
-                             velocity_scale=U_ref, length_scale=R)
+                             velocity_scale=U_ref, length_scale=R, laplace_gauge=variant.endswith("/gauge"))
     sim = _build(scene)
     core = sim.core
     t_stop = (MA_BOTHE_T_END if t_end is None else t_end) * R / U_ref
@@ -523,6 +524,6 @@ THERMAL_DEFAULT_VARIANTS: dict[str, tuple[str | None, ...]] = {
     "two-slab": ("k4", "k0.25"),
     "wall-conduction": ("fixed", "adiabatic"),
     "pendse-esmaeeli": ("k1", "k0.2", "unequal", "k1/eulerian"),
-    "drop-migration": ("box6", "box10", "box6/no_marangoni"),
-    "ma-bothe": ("box8", "box12"),
+    "drop-migration": ("box6", "box10", "box6/gauge", "box10/gauge", "box6/no_marangoni"),
+    "ma-bothe": ("box8", "box12", "box8/gauge"),
 }

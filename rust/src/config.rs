@@ -217,6 +217,11 @@ pub struct Config<const D: usize> {
     /// ([`crate::physics::surface_tension::balance_closed_interface`]); skipped while the
     /// interface band touches a wall.
     pub csf_balance: bool,
+    /// Carry the uniform part σ0 κ̄ of the capillary force as a pressure gauge
+    /// ([`crate::physics::surface_tension::laplace_gauge`]), so that the pressure operator and
+    /// the capillary force it balances are the same discrete operator. Ignored in scenes with
+    /// wetting walls.
+    pub laplace_gauge: bool,
     /// Weight of the contact-angle direction on fluid interface particles near a wetting wall
     /// ([`crate::physics::wetting`]): 0 sets it on the wall particles only, 1 blends it fully.
     pub wetting_blend: Real,
@@ -285,6 +290,7 @@ impl<const D: usize> Config<D> {
             csf_threshold: 1e-4,
             csf_density_scaled: true,
             csf_balance: true,
+            laplace_gauge: false,
             wetting_blend: 1.0,
             wetting_model: WettingModel::Adhesion,
             artificial_viscosity: ArtificialViscosity { alpha: 0.0, beta: 0.0 },

@@ -15,7 +15,7 @@ use crate::physics::momentum::acceleration;
 use crate::physics::multiphase::{acceleration_hu_adams, number_density};
 use crate::physics::shifting::shift_displacements;
 use crate::physics::heat::{temperature_rate, update_properties};
-use crate::physics::surface_tension::{balance_closed_interface, colour_gradient, curvature, smoothed_colour, surface_acceleration};
+use crate::physics::surface_tension::{balance_closed_interface, colour_gradient, curvature, laplace_gauge, smoothed_colour, surface_acceleration};
 use crate::physics::wetting::{contact_angle_normals, contact_line_acceleration, wall_force_to_fluid};
 use crate::physics::{Ctx, MIN_ROWS};
 use crate::timestep::{self, Limits};
@@ -637,15 +637,19 @@ where
             self.scratch_rho = wr;
         }
         let grad_h = self.cfg.smoothing == SmoothingMode::GradH;
+        let (gauge, g) = match self.cfg.interfaces.first() {
+            Some(it) if self.cfg.laplace_gauge && !self.has_wetting => laplace_gauge(&self.ctx(), it, self.cfg.csf_threshold),
+            _ => (Vec::new(), 0.0),
+        };
         let mut a = std::mem::take(&mut self.p.a);
         match self.cfg.formulation {
-            Formulation::Paper => acceleration::<K, D>(&self.ctx(), grad_h, &mut a),
-            Formulation::HuAdams2006 => acceleration_hu_adams::<K, D>(&self.ctx(), &mut a),
+            Formulation::Paper => acceleration::<K, D>(&self.ctx(), grad_h, &gauge, &mut a),
+            Formulation::HuAdams2006 => acceleration_hu_adams::<K, D>(&self.ctx(), &gauge, &mut a),
         }
         if let Some(it) = self.cfg.interfaces.first() {
             let mut a_s = std::mem::take(&mut self.p.a_surface);
             let mut mg = std::mem::take(&mut self.p.marangoni);
-            surface_acceleration(&self.ctx(), it, self.cfg.csf_threshold, self.cfg.csf_density_scaled, &mut a_s, &mut mg);
+            surface_acceleration(&self.ctx(), it, self.cfg.csf_threshold, self.cfg.csf_density_scaled, g, &mut a_s, &mut mg);
             self.surface_force_removed = None;
             if self.cfg.csf_balance && !self.has_wetting {
                 self.surface_force_removed = balance_closed_interface(&self.ctx(), &mut a_s);

@@ -2,6 +2,7 @@
 mod buffers;
 mod heat;
 mod kernel;
+mod laplace_gauge;
 mod neighbors;
 mod shifting;
 mod simulation;

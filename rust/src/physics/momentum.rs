@@ -4,7 +4,8 @@ use super::{Ctx, ForceSwitches, MIN_ROWS};
 use crate::dim::{Dim, DimOps};
 use crate::kernel::Kernel;
 use crate::particles::Kind;
-use crate::VecD;
+use super::multiphase::gauge_of;
+use crate::{Real, VecD};
 use rayon::prelude::*;
 
 /// Acceleration of every fluid particle (walls get zero), gathered over the
@@ -16,7 +17,8 @@ use rayon::prelude::*;
 /// Price 2012, eq 37, which conserves momentum exactly; with fixed h both are the same).
 /// Wall neighbours enter with their extrapolated pressure and density (Adami et al. 2012),
 /// their prescribed velocity in the Π term and their ghost velocity in the viscous term.
-pub fn acceleration<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, grad_h: bool, a: &mut [VecD<D>])
+/// `gauge` (per phase, may be empty) is subtracted from every pressure first.
+pub fn acceleration<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, grad_h: bool, gauge: &[Real], a: &mut [VecD<D>])
 where
     Dim<D>: DimOps,
 {
@@ -31,7 +33,8 @@ where
         }
         let (xi, vi, rhoi, hi, fi) = (p.x[i], p.v[i], p.rho[i], p.h[i], p.f_gradh[i]);
         let mui = p.mu[i];
-        let pri = fi * p.p[i] / (rhoi * rhoi);
+        let gi = gauge_of(gauge, p.phase[i]);
+        let pri = fi * (p.p[i] - gi) / (rhoi * rhoi);
         let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
         let mut acc = VecD::<D>::zeros();
         for &j in ctx.nbrs.neighbors(i) {
@@ -55,7 +58,8 @@ where
             let mj = p.mass[j];
             let rhoj = p.rho[j];
             let vij = vi - p.v[j];
-            let prj = p.f_gradh[j] * p.p[j] / (rhoj * rhoj);
+            let gj = if p.kind[j] == Kind::Wall { gi } else { gauge_of(gauge, p.phase[j]) };
+            let prj = p.f_gradh[j] * (p.p[j] - gj) / (rhoj * rhoj);
             acc -= (gwi * pri + gwj * prj) * mj;
             if use_av {
                 let cj = ctx.eos[p.phase[j] as usize].sound_speed(rhoj);

@@ -30,14 +30,21 @@ where
     });
 }
 
+/// Pressure gauge of a phase (0 without one): see [`crate::physics::surface_tension::laplace_gauge`].
+#[inline]
+pub(crate) fn gauge_of(gauge: &[Real], phase: u32) -> Real {
+    gauge.get(phase as usize).copied().unwrap_or(0.0)
+}
+
 /// Acceleration of Hu & Adams (2006, eq 8):
 /// a_i = (1/m_i) Σ_j (V_i² + V_j²) [−p̃_ij ∇_iW_ij + η̃_ij v_ij (∂W/∂r)/r_ij] + g,
 /// V = m/ρ, p̃_ij = (ρ_j p_i + ρ_i p_j)/(ρ_i + ρ_j), η̃_ij = 2 μ_i μ_j/(μ_i + μ_j).
 /// The density-weighted pressure and harmonic viscosity keep pressure and shear stress
 /// continuous across the interface. Wall neighbours enter with their extrapolated state
 /// (Adami et al. 2012) and their ghost velocity in the viscous term; Monaghan's Π_ij is added
-/// in the paper's mass form when switched on.
-pub fn acceleration_hu_adams<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, a: &mut [VecD<D>])
+/// in the paper's mass form when switched on. `gauge` (per phase, may be empty) is subtracted
+/// from every pressure first.
+pub fn acceleration_hu_adams<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, gauge: &[Real], a: &mut [VecD<D>])
 where
     Dim<D>: DimOps,
 {
@@ -50,7 +57,8 @@ where
             *ai = VecD::<D>::zeros();
             return;
         }
-        let (xi, vi, rhoi, pi, hi, mi) = (p.x[i], p.v[i], p.rho[i], p.p[i], p.h[i], p.mass[i]);
+        let gi = gauge_of(gauge, p.phase[i]);
+        let (xi, vi, rhoi, pi, hi, mi) = (p.x[i], p.v[i], p.rho[i], p.p[i] - gi, p.h[i], p.mass[i]);
         let vol_i = mi / rhoi;
         let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         let mui = p.mu[i];
@@ -70,7 +78,9 @@ where
             let rhoj = p.rho[j];
             let vol_j = p.mass[j] / rhoj;
             let w2 = vol_i * vol_i + vol_j * vol_j;
-            let p_ij = (rhoj * pi + rhoi * p.p[j]) / (rhoi + rhoj);
+            // A wall's pressure is extrapolated from the fluid beside it: it takes that gauge.
+            let pj = p.p[j] - if p.kind[j] == Kind::Wall { gi } else { gauge_of(gauge, p.phase[j]) };
+            let p_ij = (rhoj * pi + rhoi * pj) / (rhoi + rhoj);
             acc -= gw * (w2 * p_ij / mi);
             let (vj, eta) = if p.kind[j] == Kind::Wall {
                 (if no_slip { Some(p.v_ghost[j]) } else { None }, mui)

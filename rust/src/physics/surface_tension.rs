@@ -175,6 +175,47 @@ where
     });
 }
 
+/// The Laplace-pressure gauge of a closed interface: g = σ0 κ̄, κ̄ = Σ κ_i |n_i| V_i / Σ |n_i| V_i
+/// over the interface band, returned as a pressure offset per fluid, G_k = g (C_k − C_ref),
+/// with C_k the colour of fluid k (1 on `it.b`) and C_ref that of the more numerous of the two
+/// (the ambient, which keeps the walls' pressure level).
+///
+/// For any constant κ̄, −∇p + σκ∇C = −∇(p − σ0κ̄C) + (σκ − σ0κ̄)∇C exactly, so the uniform
+/// part of the capillary force can be moved into the pressure. Discretely this is the
+/// balanced-force principle of Francois et al. (2006, J. Comput. Phys. 213, 141): the part of
+/// the capillary force that a pressure jump balances is expressed through the pressure
+/// operator itself, so the two cancel on any particle arrangement. Without it the symmetric
+/// pressure term acts on the full Laplace pressure p ≈ σ/R inside a drop, whose zeroth-order
+/// kernel-moment error on a deforming arrangement resists the flow inside the drop and biases
+/// the static jump (docs/physics.md). Returns the per-fluid offsets and g.
+pub fn laplace_gauge<const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real) -> (Vec<Real>, Real) {
+    let p = ctx.p;
+    let (sk, sw, na, nb) = (0..p.len())
+        .into_par_iter()
+        .with_min_len(MIN_ROWS)
+        .filter(|&i| p.kind[i] == Kind::Fluid && (p.phase[i] == it.a || p.phase[i] == it.b))
+        .map(|i| {
+            let d = p.normal[i].norm();
+            let (a, b) = if p.phase[i] == it.b { (0usize, 1usize) } else { (1, 0) };
+            if d > threshold / p.h[i] {
+                let w = d * volume(ctx, i);
+                (w * p.curvature[i], w, a, b)
+            } else {
+                (0.0, 0.0, a, b)
+            }
+        })
+        .reduce(|| (0.0, 0.0, 0, 0), |x, y| (x.0 + y.0, x.1 + y.1, x.2 + y.2, x.3 + y.3));
+    let mut out = vec![0.0; ctx.cfg.fluids.len()];
+    if sw <= 0.0 {
+        return (out, 0.0);
+    }
+    let g = it.sigma * sk / sw;
+    let c_ref = if nb > na { 1.0 } else { 0.0 };
+    out[it.a as usize] = -g * c_ref;
+    out[it.b as usize] = g * (1.0 - c_ref);
+    (out, g)
+}
+
 /// The surface-tension acceleration of every fluid particle of the interface's two fluids that
 /// carries a reliable normal, written to `a_surface` (zero elsewhere) and the tangential
 /// stress to `marangoni`:
@@ -184,9 +225,10 @@ where
 ///
 /// ρ̂ is the particle's density, or with `density_scaled` the mean reference density of the two
 /// fluids (Brackbill et al. 1992's density-scaled δ), so that the light phase is not
-/// over-accelerated. With σ varying both parts are needed: the normal part alone puts a net
+/// over-accelerated. `gauge` = σ0 κ̄ of [`laplace_gauge`] (0 without it): that uniform part
+/// σ0 κ̄ ∇C, distributed as the CSF force itself is, is carried by the pressure instead. With σ varying both parts are needed: the normal part alone puts a net
 /// force of order π|σ_T| G R on a drop; the closed interface is force-free only with both.
-pub fn surface_acceleration<const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, density_scaled: bool, a_surface: &mut [VecD<D>], marangoni: &mut [VecD<D>]) {
+pub fn surface_acceleration<const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, density_scaled: bool, gauge: Real, a_surface: &mut [VecD<D>], marangoni: &mut [VecD<D>]) {
     let p = ctx.p;
     let rho_mean = 0.5 * (ctx.cfg.fluids[it.a as usize].rho0 + ctx.cfg.fluids[it.b as usize].rho0);
     let thermal = ctx.cfg.energy;
@@ -203,7 +245,7 @@ pub fn surface_acceleration<const D: usize>(ctx: &Ctx<D>, it: &Interface, thresh
         }
         let rho = if density_scaled { rho_mean } else { p.rho[i] };
         let sigma = if thermal { it.sigma_at(p.temperature[i]) } else { it.sigma };
-        *ai = n * (sigma * p.curvature[i] / rho);
+        *ai = n * ((sigma * p.curvature[i] - gauge) / rho);
         if it.dsigma_dt != 0.0 {
             let nh = n / delta;
             let grad_sigma = p.grad_t[i] * it.dsigma_dt;
