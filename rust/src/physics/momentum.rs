@@ -58,7 +58,7 @@ where
             let mj = p.mass[j];
             let rhoj = p.rho[j];
             let vij = vi - p.v[j];
-            let gj = if p.kind[j] == Kind::Wall { gi } else { gauge_of(gauge, p.phase[j]) };
+            let gj = if gauge.is_empty() || p.kind[j] == Kind::Wall { gi } else { gauge_of(gauge, p.phase[j]) };
             let prj = p.f_gradh[j] * (p.p[j] - gj) / (rhoj * rhoj);
             acc -= (gwi * pri + gwj * prj) * mj;
             if use_av {

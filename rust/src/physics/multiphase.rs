@@ -79,7 +79,11 @@ where
             let vol_j = p.mass[j] / rhoj;
             let w2 = vol_i * vol_i + vol_j * vol_j;
             // A wall's pressure is extrapolated from the fluid beside it: it takes that gauge.
-            let pj = p.p[j] - if p.kind[j] == Kind::Wall { gi } else { gauge_of(gauge, p.phase[j]) };
+            let pj = if gauge.is_empty() {
+                p.p[j]
+            } else {
+                p.p[j] - if p.kind[j] == Kind::Wall { gi } else { gauge_of(gauge, p.phase[j]) }
+            };
             let p_ij = (rhoj * pi + rhoi * pj) / (rhoi + rhoj);
             acc -= gw * (w2 * p_ij / mi);
             let (vj, eta) = if p.kind[j] == Kind::Wall {
