@@ -43,6 +43,13 @@ def test_pendse_esmaeeli_coarse_run_has_the_right_fields():
     assert row["density_variation"] < 0.01, row
 
 
+def test_eulerian_pendse_esmaeeli_refuses_unequal_layers():
+    # held particles carry no kinematic condition at the interface; only symmetric layers
+    # keep v = 0 there (measured: |u| 75 % for 'unequal' held, docs/validation.md)
+    with pytest.raises(ValueError, match="symmetric layers"):
+        run_pendse_esmaeeli(resolution=6, variant="unequal/eulerian")
+
+
 def test_drop_migration_sign_switch_and_force_balance():
     on = run_drop_migration(resolution=8, variant="box6")
     assert on["moves_to_hot"] and on["interface_flow_hot_to_cold"], on

@@ -253,12 +253,17 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
         raise ValueError(f"variant = {variant!r}: must be one of {', '.join(PE_VARIANTS)}, optionally with '/eulerian' or '/shifting'")
     # "/eulerian": particles held in place (Re = Ma = 0 exactly, flat interface), which
     # separates the discrete Marangoni/viscous operators from Lagrangian particle disorder.
+    # Held particles carry no kinematic condition at the interface (fluid may cross it): the
+    # run is only right where v = 0 there by symmetry, i.e. equal layers and viscosities.
     # "/shifting": Lagrangian with the interface-aware particle shifting (PE_SHIFTING).
     eulerian = flavour == "eulerian"
     extra: dict[str, Any] = {"formulation": "paper", "advection": False} if eulerian else {}
     if flavour == "shifting":
         extra["particle_shifting"] = PE_SHIFTING
     af, bf, lam, mur = PE_VARIANTS[base]
+    if flavour == "eulerian" and (af != bf or mur != 1.0):
+        raise ValueError(f"variant = {variant!r}: '/eulerian' needs symmetric layers (k1, k0.2); with particles held "
+                         "nothing keeps the fluid from crossing the interface of unequal layers (docs/validation.md)")
     P = PE
     L = P["L"]
     a, b = af * L, bf * L
