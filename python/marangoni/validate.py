@@ -367,10 +367,14 @@ DROP_FLUIDS = {1: (1.0, 0.05, 0.05), 1000: (1000.0, 1.0, 0.01)}
 FORMULATION_NAMES = ("paper", "hu_adams")
 #: Background pressure of both phases, in units of sigma / R: keeps the outer phase's pressure
 #: positive next to the interface, which the CSF force pulls on; it lowers the spurious
-#: speed about 3x at R = 12-20 dx (docs/validation.md).  Larger values (5 sigma / R) bias
-#: dp upwards by 20-35 %: the background term of the paper's momentum equation does not
-#: vanish on the disordered interface band.
+#: speed about 3x at R = 12-20 dx (docs/validation.md).  Moving drops keep it low: a pressure
+#: level resists the flow of a deforming arrangement (docs/physics.md, Laplace gauge).
 SURFACE_BACKGROUND_PRESSURE = 1.0
+#: The static drop's, per density ratio: at rest a higher level only orders the particles.
+#: Ratio 1, 4 sigma / R: dp error 2.3 / 1.9 / 1.3 / 0.07 % at 10 / 12 / 15 / 20 dx (1 sigma / R:
+#: 0.6 / 0.9 / 2.1 / 2.7 %, rising). Ratio 1000 keeps 1 sigma / R: at 4 the spurious currents
+#: are 5x larger. (An older build measured a 20-35 % bias at 5 sigma / R; this one does not.)
+STATIC_BACKGROUND_PRESSURE = {1: 4.0, 1000: 1.0}
 
 
 def parse_variant(variant: str | None) -> tuple[int, str]:
@@ -523,6 +527,8 @@ def run_static_droplet(resolution: int = 15, variant: str = "ratio1", threads: i
     ratio, form = parse_variant(variant)
     R, sigma, L = SURFACE["radius"], SURFACE["sigma"], SURFACE["length"]
     gauge = uses_gauge(variant)
+    if background_pressure is None:
+        background_pressure = STATIC_BACKGROUND_PRESSURE[ratio] * sigma / R
     scene = _two_phase_scene(resolution, ratio, form, threads, Disk([0.5 * L, 0.5 * L], R), dt=dt, dt_override=dt_override,
                              laplace_gauge=gauge,
                              background_pressure=background_pressure)
