@@ -4,7 +4,7 @@ use super::{Ctx, ForceSwitches, MIN_ROWS};
 use crate::dim::{Dim, DimOps};
 use crate::kernel::Kernel;
 use crate::particles::Kind;
-use super::multiphase::gauge_of;
+use super::surface_tension::{gauge_of, neighbour_gauge};
 use crate::{Real, VecD};
 use rayon::prelude::*;
 
@@ -58,8 +58,7 @@ where
             let mj = p.mass[j];
             let rhoj = p.rho[j];
             let vij = vi - p.v[j];
-            let gj = if gauge.is_empty() || p.kind[j] == Kind::Wall { gi } else { gauge_of(gauge, p.phase[j]) };
-            let prj = p.f_gradh[j] * (p.p[j] - gj) / (rhoj * rhoj);
+            let prj = p.f_gradh[j] * (p.p[j] - neighbour_gauge(gauge, gi, p.kind[j], p.phase[j])) / (rhoj * rhoj);
             acc -= (gwi * pri + gwj * prj) * mj;
             if use_av {
                 let cj = ctx.eos[p.phase[j] as usize].sound_speed(rhoj);

@@ -1,4 +1,5 @@
 //! The multiphase formulation of Hu & Adams (2006, J. Comput. Phys. 213, 844).
+use super::surface_tension::{gauge_of, neighbour_gauge};
 use super::viscosity::artificial_viscosity_monaghan1992;
 use super::{Ctx, ForceSwitches, MIN_ROWS};
 use crate::dim::{Dim, DimOps};
@@ -28,12 +29,6 @@ where
         }
         *ri = p.mass[i] * s;
     });
-}
-
-/// Pressure gauge of a phase (0 without one): see [`crate::physics::surface_tension::laplace_gauge`].
-#[inline]
-pub(crate) fn gauge_of(gauge: &[Real], phase: u32) -> Real {
-    gauge.get(phase as usize).copied().unwrap_or(0.0)
 }
 
 /// Acceleration of Hu & Adams (2006, eq 8):
@@ -78,12 +73,7 @@ where
             let rhoj = p.rho[j];
             let vol_j = p.mass[j] / rhoj;
             let w2 = vol_i * vol_i + vol_j * vol_j;
-            // A wall's pressure is extrapolated from the fluid beside it: it takes that gauge.
-            let pj = if gauge.is_empty() {
-                p.p[j]
-            } else {
-                p.p[j] - if p.kind[j] == Kind::Wall { gi } else { gauge_of(gauge, p.phase[j]) }
-            };
+            let pj = p.p[j] - neighbour_gauge(gauge, gi, p.kind[j], p.phase[j]);
             let p_ij = (rhoj * pi + rhoi * pj) / (rhoi + rhoj);
             acc -= gw * (w2 * p_ij / mi);
             let (vj, eta) = if p.kind[j] == Kind::Wall {

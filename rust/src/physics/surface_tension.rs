@@ -216,6 +216,25 @@ pub fn laplace_gauge<const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Re
     (out, g)
 }
 
+/// Gauge of a phase in the per-fluid offsets of [`laplace_gauge`] (0 when there are none).
+#[inline]
+pub(crate) fn gauge_of(gauge: &[Real], phase: u32) -> Real {
+    gauge.get(phase as usize).copied().unwrap_or(0.0)
+}
+
+/// Gauge of neighbour j seen from particle i (whose own gauge is `gi`): a wall's pressure is
+/// extrapolated from the fluid beside it, so it takes that fluid's gauge.
+#[inline]
+pub(crate) fn neighbour_gauge(gauge: &[Real], gi: Real, kind: Kind, phase: u32) -> Real {
+    if gauge.is_empty() {
+        0.0
+    } else if kind == Kind::Wall {
+        gi
+    } else {
+        gauge_of(gauge, phase)
+    }
+}
+
 /// The surface-tension acceleration of every fluid particle of the interface's two fluids that
 /// carries a reliable normal, written to `a_surface` (zero elsewhere) and the tangential
 /// stress to `marangoni`:
@@ -226,8 +245,9 @@ pub fn laplace_gauge<const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Re
 /// ρ̂ is the particle's density, or with `density_scaled` the mean reference density of the two
 /// fluids (Brackbill et al. 1992's density-scaled δ), so that the light phase is not
 /// over-accelerated. `gauge` = σ0 κ̄ of [`laplace_gauge`] (0 without it): that uniform part
-/// σ0 κ̄ ∇C, distributed as the CSF force itself is, is carried by the pressure instead. With σ varying both parts are needed: the normal part alone puts a net
-/// force of order π|σ_T| G R on a drop; the closed interface is force-free only with both.
+/// σ0 κ̄ ∇C, distributed as the CSF force itself is, is carried by the pressure instead.
+/// With σ varying both parts are needed: the normal part alone puts a net force of order
+/// π|σ_T| G R on a drop; the closed interface is force-free only with both.
 pub fn surface_acceleration<const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, density_scaled: bool, gauge: Real, a_surface: &mut [VecD<D>], marangoni: &mut [VecD<D>]) {
     let p = ctx.p;
     let rho_mean = 0.5 * (ctx.cfg.fluids[it.a as usize].rho0 + ctx.cfg.fluids[it.b as usize].rho0);
