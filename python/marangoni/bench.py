@@ -37,7 +37,7 @@ CASES: dict[str, Callable[[int, int], Simulation]] = {}
 
 #: Minimum timed wall time per run when --steps is not given [s].
 MIN_WALL_S = 2.0
-STAGES = ("neighbors", "rates", "integrate")
+STAGES = ("neighbors", "rates", "interface", "energy", "integrate")
 
 
 def case(name: str) -> Callable[[Callable[[int, int], Simulation]], Callable[[int, int], Simulation]]:
@@ -260,7 +260,7 @@ def run(cases: Sequence[str], particles: int, threads: Sequence[int], steps: int
 
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
     """A fixed-width table of the rows, then the machine state."""
-    head = ("case", "thr", "particles", "steps", "wall s", "ms/step", "M p-steps/s", "speedup", "nbrs ms", "rates ms", "integ ms", "other ms", "pairs/p", "others' load")
+    head = ("case", "thr", "particles", "steps", "wall s", "ms/step", "M p-steps/s", "speedup", "nbrs ms", "rates ms", "intf ms", "energy ms", "integ ms", "other ms", "pairs/p", "others' load")
     lines = [head]
     for r in rows:
         s = r["stages_ms_per_step"]
@@ -276,6 +276,8 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
                 "-" if r["speedup"] is None else f"{r['speedup']:.2f}x",
                 f"{s['neighbors']:.2f}",
                 f"{s['rates']:.2f}",
+                f"{s['interface']:.2f}",
+                f"{s['energy']:.2f}",
                 f"{s['integrate']:.2f}",
                 f"{s['other']:.2f}",
                 "-" if r["pairs_per_particle"] is None else f"{r['pairs_per_particle']:.1f}",

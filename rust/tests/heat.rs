@@ -78,6 +78,9 @@ fn corrected_temperature_gradient_is_exact_for_a_linear_field() {
             let err = (p.grad_t[i] - g).norm() / g.norm();
             assert!(err < 1e-9, "particle {i}: grad T {:?} vs {:?}", p.grad_t[i], g);
             checked += 1;
+        } else if p.normal[i].norm() == 0.0 {
+            // only the Marangoni stress reads ∇T: the bulk does not compute it
+            assert_eq!(p.grad_t[i], VecD::<2>::zeros(), "particle {i} off the interface band");
         }
     }
     assert!(checked > 20, "only {checked} interface particles checked");
