@@ -162,7 +162,7 @@ def test_unknown_table_and_cfl_key():
 
 
 def test_reserved_keys_are_refused_not_ignored():
-    # heat transfer, wetting and buffers are implemented now; restart is not yet
+    # heat transfer, wetting and buffers are implemented now; a restart is `run --restart`, not a case key
     text, line = insert_after(BASE, "t_end = 1.0", 'restart = "latest"')
     with pytest.raises(CaseError, match=r"simulation\.restart: not supported by this version") as err:
         load_case_text(text, "c.toml")

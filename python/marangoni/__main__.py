@@ -56,6 +56,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         sim.run_options.update(opts)
         if opts.get("track"):
             sim.track_droplets(opts["track"], wall=opts.get("track_wall"))
+        if args.restart:
+            t0 = sim.resume(h5)
+            print(f"marangoni: {name}: continuing {h5} from t = {t0:.6g} s (step {sim.step_count})", file=sys.stderr)
         print(f"marangoni: {name}: {sim.n_particles} particles, {sim.threads} threads -> {h5}", file=sys.stderr)
         sim.run(t_end, every=every, output=h5, progress=not args.quiet, max_wall_s=max_wall_s)
     except InstabilityError as exc:
@@ -64,7 +67,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             print(f"  {note}", file=sys.stderr)
         _plot_quietly(plot_outputs, h5)
         return 1
-    except (StabilityLimitError, ValueError) as exc:
+    except (StabilityLimitError, ValueError, FileNotFoundError) as exc:
         print(f"marangoni run: {exc}", file=sys.stderr)
         return 2
     except ImportError as exc:
@@ -123,6 +126,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--every", type=float, help="override [simulation] output_every [s]")
     p.add_argument("--threads", type=int, help="worker threads (0 = all cores)")
     p.add_argument("--max-wall-s", type=float, help="stop after this much wall time [s]")
+    p.add_argument("--restart", action="store_true",
+                   help="continue OUT/CASE.h5 from its last good snapshot (same case; e.g. after --max-wall-s or a crash)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=_cmd_run)
 

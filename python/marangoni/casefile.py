@@ -168,7 +168,7 @@ RESERVED = {
     "fluid": {},
     "region": {},
     "wall": {},
-    "simulation": {"restart": "restart"},
+    "simulation": {"restart": "a run is continued from its file with `marangoni run CASE --out DIR --restart`"},
     "domain": {},
     "interface": {},
 }
@@ -279,7 +279,7 @@ class _Reader:
                 continue
             keys = [*prefix, key]
             if key in reserved:
-                raise self.fail(table, index, keys, f"not supported by this version ({reserved[key]} is not implemented yet)")
+                raise self.fail(table, index, keys, f"not supported by this version ({reserved[key]})")
             where = f"[[{table}]]" if index is not None else (f"[{table}]" if table else "the top level")
             raise self.fail(table, index, keys, f"unknown key (allowed in {where}: {', '.join(allowed)})")
 

@@ -53,7 +53,7 @@ from xml.sax.saxutils import escape, quoteattr
 import h5py
 import numpy as np
 
-__all__ = ["RunWriter", "Run", "Frame", "load", "write_xdmf", "xdmf_text", "FIELD_DTYPES"]
+__all__ = ["RunWriter", "Run", "Frame", "load", "write_xdmf", "xdmf_text", "FIELD_DTYPES", "ResumePoint", "prepare_resume"]
 
 #: Storage type of the standard fields; other fields keep their own dtype.
 FIELD_DTYPES: dict[str, Any] = {
@@ -268,6 +268,80 @@ class RunWriter:
 
 def _diag_length(d: h5py.Group) -> int:
     return max((d[k].shape[0] for k in d if isinstance(d[k], h5py.Dataset)), default=0)
+
+
+@dataclass
+class ResumePoint:
+    """The state a run continues from (:func:`prepare_resume`)."""
+
+    step: int
+    time: float
+    fields: dict[str, np.ndarray]
+    dropped: int  # snapshots after it (failed, or left by a crash) that were removed
+
+
+def _differing_keys(a: Any, b: Any, prefix: str = "") -> list[str]:
+    if isinstance(a, dict) and isinstance(b, dict):
+        out: list[str] = []
+        for k in sorted(set(a) | set(b)):
+            out += _differing_keys(a.get(k), b.get(k), f"{prefix}{k}.")
+        return out
+    return [] if a == b else [prefix.rstrip(".") or "(top level)"]
+
+
+def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: int, n_particles: int) -> ResumePoint:
+    """Make the run file ``path`` ready to be continued and return its last good snapshot.
+
+    The file must have been written by a scene with the same engine configuration
+    (``config``, compared with the ``options`` in ``/meta``), dimension and particle count.
+    Snapshots after the last one not tagged ``failed``, and the diagnostics rows after it,
+    are removed, and ``/meta`` is no longer marked failed.  Runs with droplet diagnostics are
+    refused (the tracker's particle-to-droplet map is not in the file)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no run file to continue")
+    with h5py.File(path, "a") as f:
+        meta = f.get("meta")
+        if meta is None or "steps" not in f:
+            raise ValueError(f"{path}: not a marangoni run file (no /meta or /steps)")
+        if int(meta.attrs.get("dim", -1)) != dim or int(meta.attrs.get("n_particles", -1)) != n_particles:
+            raise ValueError(f"{path}: holds dim={meta.attrs.get('dim')}, n_particles={meta.attrs.get('n_particles')}; "
+                             f"this scene has dim={dim}, n_particles={n_particles}")
+        stored = json.loads(meta.attrs.get("options", "{}"))
+        wanted = json.loads(json.dumps(dict(config), default=_json_default))
+        stored.pop("threads", None)
+        wanted.pop("threads", None)
+        diff = _differing_keys(stored, wanted)
+        if diff:
+            raise ValueError(f"{path}: the run was made with a different configuration ({', '.join(diff[:5])} differ); "
+                             "continue it with the case it was made with")
+        diag = f.get("diagnostics")
+        if diag is not None and "droplets" in diag:
+            raise ValueError(f"{path}: the run tracks droplets, and the tracker's state is not in the file: "
+                             "continuing a tracked run is not supported")
+        steps = f["steps"]
+        names = sorted(steps, key=lambda n: int(steps[n].attrs["step"]))
+        good = [n for n in names if not bool(steps[n].attrs.get("failed", False))]
+        if not good:
+            raise ValueError(f"{path}: no snapshot to continue from (none, or all tagged failed)")
+        last = steps[good[-1]]
+        step, time = int(last.attrs["step"]), float(last.attrs["time"])
+        fields = {k: np.asarray(last[k]) for k in last}
+        dropped = [n for n in names if int(steps[n].attrs["step"]) > step]
+        for n in dropped:
+            del steps[n]
+        if diag is not None and "step" in diag:
+            keep = int(np.count_nonzero(np.asarray(diag["step"]) <= step))
+            for k in diag:
+                if isinstance(diag[k], h5py.Dataset) and diag[k].shape[0] > keep:
+                    diag[k].resize((keep,) + diag[k].shape[1:])
+        meta.attrs["failed"] = False
+        meta.attrs["error"] = ""
+        f.flush()
+        xdmf = path.with_suffix(".xdmf")
+        if xdmf.exists():
+            write_xdmf(f, xdmf)
+    return ResumePoint(step, time, fields, len(dropped))
 
 
 def _json_default(o: Any) -> Any:

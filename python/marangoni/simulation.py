@@ -154,6 +154,42 @@ class Simulation:
         text = scene.case_text if scene.case_text is not None else _scene_text(scene)
         return cls(config, particles, case_text=text, scene=scene)
 
+    def resume(self, path: str | os.PathLike) -> float:
+        """Continue the run file ``path`` from its last good snapshot; returns its time [s].
+
+        This simulation must come from the same scene (the engine configuration, dimension
+        and particle count are checked against the file).  Positions, velocities, density,
+        mass, h and temperature are taken from the snapshot and the clock is set to its
+        time and step; snapshots after it (a failed one, or any a crash left) and their
+        diagnostics rows are removed.  A following :meth:`run` with ``output=path`` appends.
+        The continued run is the same to round-off, not bit for bit: its first step
+        recomputes the accelerations from the full-step velocity.  Not available for scenes
+        with inlet/outlet buffers or for runs that track droplets (their running state is not
+        in the file)."""
+        from .io import prepare_resume
+
+        path = Path(path)
+        if path.suffix != ".h5":
+            path = path.with_suffix(".h5")
+        if self.tracker is not None:
+            raise ValueError("resume: this simulation tracks droplets, and the tracker's state is not in the "
+                             "run file: continuing a tracked run is not supported")
+        if self.config.get("buffers"):
+            raise ValueError("resume: the scene has inlet/outlet buffers, whose running state is not in the run "
+                             "file: such a run cannot be continued")
+        point = prepare_resume(path, config=self.config, dim=self.dim, n_particles=self.n_particles)
+        for name in ("phase", "kind"):
+            if name in point.fields and not np.array_equal(point.fields[name], getattr(self._core, name)):
+                raise ValueError(f"{path}: the snapshot's {name} differs from this scene's: not the same scene")
+        for name in ("position", "velocity", "density", "mass", "h", "temperature"):
+            if name in point.fields and (name != "temperature" or self.config.get("energy")):
+                self._core.set_field(name, np.asarray(point.fields[name], dtype=np.float64))
+        self._core.set_clock(point.time, point.step)
+        self._outputs.add(path.resolve())
+        if point.dropped:
+            sys.stderr.write(f"marangoni: {path}: removed {point.dropped} snapshot(s) after step {point.step}\n")
+        return point.time
+
     # ---- fields ----------------------------------------------------------------------
     @property
     def core(self) -> Any:

@@ -245,6 +245,23 @@ where
     pub fn step_count(&self) -> u64 {
         self.step
     }
+    /// Set the clock of a run continued from a written state (the particle fields come
+    /// through the constructor or `particles_mut`), so times and step numbers follow on.
+    /// Scenes with buffers are refused: their outlet memory and mass counters are not part
+    /// of a written state.
+    pub fn set_clock(&mut self, time: Real, step: u64) -> Result<()> {
+        if !(time.is_finite() && time >= 0.0) {
+            return Err(SphError::config("time", time, "a finite time >= 0 s"));
+        }
+        if self.has_buffers {
+            return Err(SphError::config("time", time, "0 for a scene with inlet or outlet buffers (their running state is not in a snapshot, so such a run cannot be continued)"));
+        }
+        self.time = time;
+        self.rate_time = time;
+        self.step = step;
+        self.rates_valid = false;
+        Ok(())
+    }
     /// Limits of the last step taken (or of the initial state before any step).
     pub fn limits(&mut self) -> Result<Limits> {
         if let Some(l) = self.limits {

@@ -159,3 +159,17 @@ fn verlet_skin_changes_cost_not_results() {
     // Only the summation order differs: round-off level.
     assert!(dx < 1e-13 && dv < 1e-12, "skin changed the result: dx {dx:e} m, dv {dv:e} m/s");
 }
+
+#[test]
+fn a_continued_run_takes_the_clock_it_is_given() {
+    let mut sim = periodic_box(12, 1, SmoothingMode::Fixed);
+    sim.set_clock(1.5, 40).unwrap();
+    assert_eq!((sim.time(), sim.step_count()), (1.5, 40));
+    sim.step().unwrap();
+    assert_eq!(sim.step_count(), 41);
+    assert!(sim.time() > 1.5);
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        let err = sim.set_clock(bad, 0).unwrap_err().to_string();
+        assert!(err.contains("time"), "{err}");
+    }
+}

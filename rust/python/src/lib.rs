@@ -572,6 +572,11 @@ impl Simulation {
         dispatch!(mut self, s => set_field(s, name, array))
     }
 
+    /// Set the simulated time and step count of a run continued from a snapshot.
+    fn set_clock(&mut self, time: f64, step: u64) -> PyResult<()> {
+        dispatch!(mut self, s => s.set_clock(time, step).map_err(to_py))
+    }
+
     #[getter]
     fn position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         self.get_field(py, "position")
