@@ -47,10 +47,10 @@ fn radial_force(ratio: Real, passes: usize) -> Real {
     band_curvature::<CubicSpline, 2>(&ctx, &p.normal, cfg.csf_threshold, passes, &mut kappa, &mut scratch, &mut weights);
     let rho_mean = 0.5 * (1.0 + ratio);
     let mut f = 0.0;
-    for k in 0..p.len() {
+    for (k, kap) in kappa.iter().enumerate() {
         let d = p.x[k] - c;
         let rhat = d / d.norm().max(1e-12);
-        f += (p.mass[k] / p.rho[k]) * (p.rho[k] / rho_mean) * kappa[k] * p.normal[k].dot(&rhat);
+        f += (p.mass[k] / p.rho[k]) * (p.rho[k] / rho_mean) * kap * p.normal[k].dot(&rhat);
     }
     f / (2.0 * std::f64::consts::PI)
 }

@@ -20,7 +20,7 @@ where
         let mut xj = VecD::<D>::zeros();
         let mut rem = k;
         for a in 0..D {
-            xj[a] = ((rem % (2 * n + 1)) as i64 - n) as Real * dx;
+            xj[a] = (rem % (2 * n + 1) - n) as Real * dx;
             rem /= 2 * n + 1;
         }
         let rij = -xj; // x_i = 0
