@@ -94,3 +94,49 @@ def test_cli_restart(core, tmp_path, capsys):
     assert "continuing" in capsys.readouterr().err
     run = mg.load(tmp_path / "poiseuille.h5")
     assert np.allclose(run.times, [0.0, 1e-3, 2e-3, 3e-3, 4e-3])
+
+
+def _two_drops() -> mg.Scene:
+    scene = _drop()
+    scene.regions.pop()  # the square drop
+    scene.add_region("drop", mg.Box((0.1, 0.1), (0.4, 0.35)))
+    scene.add_region("drop", mg.Box((0.55, 0.5), (0.9, 0.9)))
+    return scene
+
+
+def test_resume_keeps_the_droplet_ids(core, tmp_path):
+    out = tmp_path / "run.h5"
+    first = _two_drops().build()
+    first.track_droplets("drop")
+    first.run(0.1, every=0.05, output=out, progress=False)
+    straight = _two_drops().build()
+    straight.track_droplets("drop")
+    straight.run(0.2, every=0.05, progress=False)
+
+    # Swap the two ids in the file: the continued run must take its ids from the file, not
+    # from the order in which it finds the droplets (which gives the straight run's ids).
+    with h5py.File(out, "a") as f:
+        d = f["diagnostics/droplets"]
+        d.move("0", "tmp")
+        d.move("1", "0")
+        d.move("tmp", "1")
+    again = _two_drops().build()
+    again.track_droplets("drop")
+    again.resume(out)
+    again.run(0.2, every=0.05, output=out, progress=False)
+    run = mg.load(out)
+    assert sorted(run.droplets) == [0, 1]
+    assert not [e for e in run.events if e.kind in ("appear", "vanish")]
+    for i, j in ((0, 1), (1, 0)):
+        series = run.droplets[i]
+        assert np.allclose(series["time"], [0.0, 0.05, 0.1, 0.15, 0.2])
+        ref = straight.tracker.arrays(j)
+        assert ref["count"][-1] == series["count"][-1]
+        assert np.abs(series["centroid"][-1] - ref["centroid"][-1]).max() < 1e-4 * 0.025
+    # a snapshot that is not the one the droplets were recorded from is refused
+    with h5py.File(out, "a") as f:
+        f["diagnostics/droplets/0/centroid"][-1] += 0.1
+    other = _two_drops().build()
+    other.track_droplets("drop")
+    with pytest.raises(ValueError, match="not the snapshot"):
+        other.resume(out)

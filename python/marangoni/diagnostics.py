@@ -764,6 +764,35 @@ class DropletTracker:
         self._last = FrameDroplets(float(time), int(step), drops, events)
         return self._last
 
+    def seed(self, time: float, step: int, fields: Mapping[str, Any], state: Mapping[str, Any]) -> None:
+        """Take up a run continued from its file (:meth:`marangoni.Simulation.resume`):
+        label the snapshot ``fields`` and give each droplet the id it had there (``state``,
+        from :func:`marangoni.io.prepare_resume`: the same count and centroid within 1e-6 dx),
+        with the tracker's memory of contacts, wall contacts and used ids."""
+        p, ph, kd = _prepare(fields["position"], fields["phase"], fields["kind"])
+        box = _Box.make(p.shape[1], self.periodic, self.box_min, self.box_max)
+        lab = _Labelled(p, ph, kd, self.phases, self.link, box, self.min_particles)
+        drops = lab.droplets(fields.get("velocity"), fields.get("mass"), fields.get("density"), self.dx)
+        alive = dict(state["alive"])
+        owner = np.full(len(p), -1, np.int64)
+        for d in drops:
+            match = [i for i, a in alive.items() if a["count"] == d.count
+                     and np.linalg.norm(box.wrap_delta(np.asarray(a["centroid"]) - d.centroid)) <= 1e-6 * self.dx]
+            if len(match) != 1:
+                raise ValueError(f"seed: a droplet of {d.count} particles at {np.round(d.centroid, 9).tolist()} matches "
+                                 f"{len(match)} of the droplets recorded at step {step}: not the snapshot they were recorded from")
+            d.id = match[0]
+            del alive[d.id]
+            owner[d.indices] = d.id
+        if alive:
+            raise ValueError(f"seed: droplets {sorted(alive)} recorded at step {step} are not in the snapshot")
+        self._owner = owner
+        self._next_id = max(int(state["next_id"]), max((d.id for d in drops), default=-1) + 1)
+        self._in_contact = set(state["contacts"])
+        self._on_wall = set(state["on_wall"])
+        self._time = float(time)
+        self._last = FrameDroplets(float(time), int(step), drops, [])
+
     def _new_id(self) -> int:
         self._next_id += 1
         return self._next_id - 1

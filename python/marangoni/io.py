@@ -278,6 +278,10 @@ class ResumePoint:
     time: float
     fields: dict[str, np.ndarray]
     dropped: int  # snapshots after it (failed, or left by a crash) that were removed
+    #: With droplet diagnostics: id -> {"centroid", "count"} of the droplets alive at
+    #: ``step``, and the tracker's memory (``contacts``: pairs that ever touched, ``on_wall``:
+    #: ids that ever touched the wall, ``next_id``), for DropletTracker.seed.
+    droplets: dict[str, Any] | None = None
 
 
 def _differing_keys(a: Any, b: Any, prefix: str = "") -> list[str]:
@@ -295,8 +299,9 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
     The file must have been written by a scene with the same engine configuration
     (``config``, compared with the ``options`` in ``/meta``), dimension and particle count.
     Snapshots after the last one not tagged ``failed``, and the diagnostics rows after it,
-    are removed, and ``/meta`` is no longer marked failed.  Runs with droplet diagnostics are
-    refused (the tracker's particle-to-droplet map is not in the file)."""
+    are removed, and ``/meta`` is no longer marked failed.  Droplet series and events are
+    truncated the same way, and the state of their tracker at that snapshot is returned
+    (:attr:`ResumePoint.droplets`)."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no run file to continue")
@@ -316,9 +321,6 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
             raise ValueError(f"{path}: the run was made with a different configuration ({', '.join(diff[:5])} differ); "
                              "continue it with the case it was made with")
         diag = f.get("diagnostics")
-        if diag is not None and "droplets" in diag:
-            raise ValueError(f"{path}: the run tracks droplets, and the tracker's state is not in the file: "
-                             "continuing a tracked run is not supported")
         steps = f["steps"]
         names = sorted(steps, key=lambda n: int(steps[n].attrs["step"]))
         good = [n for n in names if not bool(steps[n].attrs.get("failed", False))]
@@ -335,13 +337,51 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
             for k in diag:
                 if isinstance(diag[k], h5py.Dataset) and diag[k].shape[0] > keep:
                     diag[k].resize((keep,) + diag[k].shape[1:])
+        droplets = _truncate_droplets(diag, step, time) if diag is not None and "droplets" in diag else None
         meta.attrs["failed"] = False
         meta.attrs["error"] = ""
         f.flush()
         xdmf = path.with_suffix(".xdmf")
         if xdmf.exists():
             write_xdmf(f, xdmf)
-    return ResumePoint(step, time, fields, len(dropped))
+    return ResumePoint(step, time, fields, len(dropped), droplets)
+
+
+def _truncate_droplets(diag: h5py.Group, step: int, time: float) -> dict[str, Any]:
+    """Cut the droplet series after ``step`` and the events after ``time``; the tracker's
+    state at that snapshot."""
+    drops = diag["droplets"]
+    alive: dict[int, dict[str, Any]] = {}
+    max_id = -1
+    for name in list(drops):
+        g = drops[name]
+        steps = np.asarray(g["step"])
+        keep = int(np.count_nonzero(steps <= step))
+        if keep == 0:
+            del drops[name]
+            continue
+        for k in g:
+            if g[k].shape[0] > keep:
+                g[k].resize((keep,) + g[k].shape[1:])
+        max_id = max(max_id, int(name))
+        if int(steps[keep - 1]) == step:
+            alive[int(name)] = {"centroid": np.asarray(g["centroid"][keep - 1]), "count": int(g["count"][keep - 1])}
+    contacts: set[tuple[int, int]] = set()
+    on_wall: set[int] = set()
+    ev = diag.get("events")
+    if ev is not None and "time" in ev:
+        keep = int(np.count_nonzero(np.asarray(ev["time"]) <= time * (1 + 1e-12)))
+        for k in ev:
+            if ev[k].shape[0] > keep:
+                ev[k].resize((keep,))
+        kinds = [k.decode() if isinstance(k, bytes) else str(k) for k in ev["kind"][:keep]]
+        for kind, ids, new_ids in zip(kinds, ev["ids"][:keep], ev["new_ids"][:keep]):
+            if kind == "contact":
+                contacts.add(tuple(sorted(int(x) for x in ids)))  # type: ignore[arg-type]
+            elif kind == "wall_contact":
+                on_wall.update(int(x) for x in ids)
+            max_id = max([max_id, *(int(x) for x in new_ids)])
+    return {"alive": alive, "contacts": contacts, "on_wall": on_wall, "next_id": max_id + 1}
 
 
 def _json_default(o: Any) -> Any:

@@ -163,17 +163,15 @@ class Simulation:
         time and step; snapshots after it (a failed one, or any a crash left) and their
         diagnostics rows are removed.  A following :meth:`run` with ``output=path`` appends.
         The continued run is the same to round-off, not bit for bit: its first step
-        recomputes the accelerations from the full-step velocity.  Not available for scenes
-        with inlet/outlet buffers or for runs that track droplets (their running state is not
-        in the file)."""
+        recomputes the accelerations from the full-step velocity.  A droplet tracker
+        (:meth:`track_droplets`, set up before this call) takes up the ids the file recorded
+        at that snapshot.  Not available for scenes with inlet/outlet buffers (their running
+        state is not in the file)."""
         from .io import prepare_resume
 
         path = Path(path)
         if path.suffix != ".h5":
             path = path.with_suffix(".h5")
-        if self.tracker is not None:
-            raise ValueError("resume: this simulation tracks droplets, and the tracker's state is not in the "
-                             "run file: continuing a tracked run is not supported")
         if self.config.get("buffers"):
             raise ValueError("resume: the scene has inlet/outlet buffers, whose running state is not in the run "
                              "file: such a run cannot be continued")
@@ -185,6 +183,9 @@ class Simulation:
             if name in point.fields and (name != "temperature" or self.config.get("energy")):
                 self._core.set_field(name, np.asarray(point.fields[name], dtype=np.float64))
         self._core.set_clock(point.time, point.step)
+        if self.tracker is not None:
+            empty = {"alive": {}, "contacts": set(), "on_wall": set(), "next_id": 0}
+            self.tracker.seed(point.time, point.step, self.snapshot(), point.droplets or empty)
         self._outputs.add(path.resolve())
         if point.dropped:
             sys.stderr.write(f"marangoni: {path}: removed {point.dropped} snapshot(s) after step {point.step}\n")
