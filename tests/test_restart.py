@@ -140,3 +140,51 @@ def test_resume_keeps_the_droplet_ids(core, tmp_path):
     other.track_droplets("drop")
     with pytest.raises(ValueError, match="not the snapshot"):
         other.resume(out)
+
+
+def _inflow() -> mg.Scene:
+    """A channel fed by an inlet and drained by a characteristic outlet (test_inflow.py)."""
+    scene = mg.Scene(dim=2, dx=1e-4, domain_min=[0.0, 0.0], domain_max=[2e-3, 1e-3], velocity_scale=0.01)
+    scene.add_fluid(mg.Fluid("water", density=1000.0, viscosity=1e-3))
+    scene.add_region("water", mg.Box([0.0, 0.0], [2e-3, 1e-3]))
+    scene.add_wall("bottom")
+    scene.add_wall("top")
+    scene.add_inlet("left", "water", velocity=0.01)
+    scene.add_outlet("right")
+    return scene
+
+
+def test_resume_takes_up_the_buffers(core, tmp_path):
+    out = tmp_path / "run.h5"
+    first = _inflow().build()
+    first.run(0.03, every=0.015, output=out, progress=False)  # 3 rows in, 3 dx of inflow
+    straight = _inflow().build()
+    straight.run(0.06, every=0.015, progress=False)
+
+    again = _inflow().build()
+    again.resume(out)
+    assert again.core.mass_balance()["injected"] == pytest.approx(first.core.mass_balance()["injected"], rel=1e-12)
+    again.run(0.06, every=0.015, output=out, progress=False)
+    assert again.step_count == straight.step_count
+    # particles crossed the planes after the restart just as in the straight run (a spawn may
+    # take another free reserve slot, so compare the sets, not the slots)
+    assert np.array_equal(np.bincount(again.kind, minlength=5), np.bincount(straight.kind, minlength=5))
+    a, b = again.core.mass_balance(), straight.core.mass_balance()
+    for key in ("injected", "removed", "fluid"):
+        assert a[key] == pytest.approx(b[key], rel=1e-12), key
+    assert abs(a["residual"]) <= 1e-12 * a["injected"]
+    # The first step after the restart takes its accelerations, and from them its dt, from
+    # the full-step velocity; in this start-up flow the inlet corner amplifies that (median
+    # 3e-4 dx after 140 steps, against 1.4e-5 dx in the same channel made periodic), and a
+    # particle that crosses the inlet plane a step apart shifts its spawned copy by one step
+    # of inflow, U dt = 0.022 dx. Measured: at most 0.011 dx. Restored without the kinds the
+    # particles end up 0.29 dx apart (median); without the outlet memory the outlet takes 8
+    # particles fewer (the counts above).
+    dx = 1e-4
+    pa, pb = again.positions[again.kind == 0], straight.positions[straight.kind == 0]
+    va, vb = again.velocities[again.kind == 0], straight.velocities[straight.kind == 0]
+    dist = np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2)
+    nearest = dist.argmin(axis=1)
+    assert dist.min(axis=1).max() < 0.05 * dx
+    assert np.median(dist.min(axis=1)) < 1e-3 * dx
+    assert abs(va[:, 0].mean() - vb[:, 0].mean()) < 1e-3 * 0.01

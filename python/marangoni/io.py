@@ -166,8 +166,10 @@ class RunWriter:
     def has_step(self, step: int) -> bool:
         return step_name(step) in self._f["steps"]
 
-    def write_frame(self, step: int, time: float, fields: Mapping[str, np.ndarray], *, failed: bool = False) -> str:
-        """Write one snapshot (replacing an earlier one of the same step); returns its group path."""
+    def write_frame(self, step: int, time: float, fields: Mapping[str, np.ndarray], *, failed: bool = False,
+                    run_state: Mapping[str, Any] | None = None) -> str:
+        """Write one snapshot (replacing an earlier one of the same step); returns its group path.
+        ``run_state`` (the engine's non-field state, for a continued run) is stored as JSON."""
         arrays = {}
         for key, value in fields.items():
             arr = np.asarray(value)
@@ -184,6 +186,8 @@ class RunWriter:
         g.attrs["time"] = float(time)
         g.attrs["step"] = int(step)
         g.attrs["failed"] = bool(failed)
+        if run_state is not None:
+            g.attrs["run_state"] = json.dumps(dict(run_state), default=_json_default)
         for key, arr in arrays.items():
             g.create_dataset(key, data=arr)
         self._f.flush()
@@ -278,6 +282,8 @@ class ResumePoint:
     time: float
     fields: dict[str, np.ndarray]
     dropped: int  # snapshots after it (failed, or left by a crash) that were removed
+    #: The engine's run_state() written with the snapshot (None in files from before 2026-12-15).
+    run_state: dict[str, Any] | None = None
     #: With droplet diagnostics: id -> {"centroid", "count"} of the droplets alive at
     #: ``step``, and the tracker's memory (``contacts``: pairs that ever touched, ``on_wall``:
     #: ids that ever touched the wall, ``next_id``), for DropletTracker.seed.
@@ -329,6 +335,7 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
         last = steps[good[-1]]
         step, time = int(last.attrs["step"]), float(last.attrs["time"])
         fields = {k: np.asarray(last[k]) for k in last}
+        run_state = json.loads(last.attrs["run_state"]) if "run_state" in last.attrs else None
         dropped = [n for n in names if int(steps[n].attrs["step"]) > step]
         for n in dropped:
             del steps[n]
@@ -344,7 +351,7 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
         xdmf = path.with_suffix(".xdmf")
         if xdmf.exists():
             write_xdmf(f, xdmf)
-    return ResumePoint(step, time, fields, len(dropped), droplets)
+    return ResumePoint(step, time, fields, len(dropped), run_state, droplets)
 
 
 def _truncate_droplets(diag: h5py.Group, step: int, time: float) -> dict[str, Any]:

@@ -159,29 +159,41 @@ class Simulation:
 
         This simulation must come from the same scene (the engine configuration, dimension
         and particle count are checked against the file).  Positions, velocities, density,
-        mass, h and temperature are taken from the snapshot and the clock is set to its
+        mass, h, pressure and temperature are taken from the snapshot and the clock is set to its
         time and step; snapshots after it (a failed one, or any a crash left) and their
         diagnostics rows are removed.  A following :meth:`run` with ``output=path`` appends.
         The continued run is the same to round-off, not bit for bit: its first step
         recomputes the accelerations from the full-step velocity.  A droplet tracker
         (:meth:`track_droplets`, set up before this call) takes up the ids the file recorded
-        at that snapshot.  Not available for scenes with inlet/outlet buffers (their running
-        state is not in the file)."""
+        at that snapshot; inlet/outlet buffers take up their particles' kinds, mass counters
+        and outlet memory (the snapshot's ``run_state``).  A run whose inlet outgrew its
+        reserve has more particles than its scene and cannot be continued."""
         from .io import prepare_resume
 
         path = Path(path)
         if path.suffix != ".h5":
             path = path.with_suffix(".h5")
-        if self.config.get("buffers"):
-            raise ValueError("resume: the scene has inlet/outlet buffers, whose running state is not in the run "
-                             "file: such a run cannot be continued")
+        buffers = bool(self.config.get("buffers"))
         point = prepare_resume(path, config=self.config, dim=self.dim, n_particles=self.n_particles)
-        for name in ("phase", "kind"):
+        # particles move between fluid, inlet, outlet and reserve slots in a scene with buffers
+        for name in ("phase",) if buffers else ("phase", "kind"):
             if name in point.fields and not np.array_equal(point.fields[name], getattr(self._core, name)):
                 raise ValueError(f"{path}: the snapshot's {name} differs from this scene's: not the same scene")
-        for name in ("position", "velocity", "density", "mass", "h", "temperature"):
-            if name in point.fields and (name != "temperature" or self.config.get("energy")):
+        if buffers:
+            if point.run_state is None:
+                raise ValueError(f"{path}: the snapshot holds no run state (buffer mass counters, outlet memory): "
+                                 "written by an older version, it cannot be continued")
+            self._core.set_field("kind", np.asarray(point.fields["kind"], dtype=np.float64))
+        names = ["position", "velocity", "density", "mass", "h", "pressure"]
+        if self.config.get("energy"):
+            names.append("temperature")
+        for name in names:
+            if name in point.fields:
                 self._core.set_field(name, np.asarray(point.fields[name], dtype=np.float64))
+        if point.run_state is not None:
+            state = dict(point.run_state)
+            state["outlet_history"] = [tuple(x) for x in state.get("outlet_history") or []]  # JSON made them lists
+            self._core.set_run_state(state)
         self._core.set_clock(point.time, point.step)
         if self.tracker is not None:
             empty = {"alive": {}, "contacts": set(), "on_wall": set(), "next_id": 0}
@@ -554,7 +566,8 @@ class Simulation:
             row["droplet_count"] = len(found.droplets)
         self.history.append(row)
         if writer is not None:
-            writer.write_frame(self.step_count, self.time, self.snapshot())
+            state = self._core.run_state() if hasattr(self._core, "run_state") else None
+            writer.write_frame(self.step_count, self.time, self.snapshot(), run_state=state)
             writer.append_diagnostics(row)
             if found is not None:
                 from .diagnostics import droplet_row

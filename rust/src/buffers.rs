@@ -132,6 +132,16 @@ impl OutletMemory {
         self.u_ref
     }
 
+    /// The samples kept, oldest first (to write them with a snapshot).
+    pub fn history(&self) -> Vec<(Real, Real)> {
+        self.history.iter().copied().collect()
+    }
+
+    /// The memory of a continued run, as [`Self::reference_velocity`] and [`Self::history`] gave it.
+    pub fn from_parts(u_ref: Option<Real>, history: Vec<(Real, Real)>) -> Self {
+        OutletMemory { u_ref, history: history.into() }
+    }
+
     /// Record the section mean `u` sampled at time `now` and relax the reference toward it
     /// at `rate` [1/s] over the time since the previous sample (not a step's dt: the rates
     /// recomputed between steps, at the same time, must not relax it twice). Samples older

@@ -47,4 +47,4 @@ pub use config::{Config, FluidProps, KernelKind, SmoothingMode, WallSlip};
 pub use dim::{Dim, DimOps};
 pub use error::{Result, SphError};
 pub use particles::{Kind, Particles};
-pub use simulation::Simulation;
+pub use simulation::{RunState, Simulation};

@@ -77,6 +77,22 @@ pub struct Timings {
     pub steps: u64,
 }
 
+/// What a continued run needs besides the particle fields: the buffers' mass counters and
+/// the characteristic outlet's memory ([`Simulation::run_state`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunState {
+    /// Mass the inlet has fed into the fluid.
+    pub mass_injected: Real,
+    /// Mass the outlet has taken out of the fluid.
+    pub mass_removed: Real,
+    /// Fluid mass at the start of the run (the mass balance's reference).
+    pub initial_fluid_mass: Real,
+    /// The characteristic outlet's reference velocity u_ref (None before its first pass).
+    pub outlet_reference: Option<Real>,
+    /// Its (time, section-mean velocity) samples, oldest first.
+    pub outlet_history: Vec<(Real, Real)>,
+}
+
 /// A running SPH simulation in D dimensions.
 pub struct Simulation<const D: usize> {
     cfg: Config<D>,
@@ -246,15 +262,11 @@ where
         self.step
     }
     /// Set the clock of a run continued from a written state (the particle fields come
-    /// through the constructor or `particles_mut`), so times and step numbers follow on.
-    /// Scenes with buffers are refused: their outlet memory and mass counters are not part
-    /// of a written state.
+    /// through the constructor or `particles_mut`, the rest through [`Self::set_run_state`]),
+    /// so times and step numbers follow on.
     pub fn set_clock(&mut self, time: Real, step: u64) -> Result<()> {
         if !(time.is_finite() && time >= 0.0) {
             return Err(SphError::config("time", time, "a finite time >= 0 s"));
-        }
-        if self.has_buffers {
-            return Err(SphError::config("time", time, "0 for a scene with inlet or outlet buffers (their running state is not in a snapshot, so such a run cannot be continued)"));
         }
         self.time = time;
         self.rate_time = time;
@@ -305,6 +317,34 @@ where
     /// wetting walls, or the band touched a wall).
     pub fn surface_force_removed(&self) -> Option<VecD<D>> {
         self.surface_force_removed
+    }
+
+    /// The state that is not a particle field, to be written with a snapshot.
+    pub fn run_state(&self) -> RunState {
+        RunState {
+            mass_injected: self.mass_injected,
+            mass_removed: self.mass_removed,
+            initial_fluid_mass: self.initial_fluid_mass,
+            outlet_reference: self.outlet_memory.reference_velocity(),
+            outlet_history: self.outlet_memory.history(),
+        }
+    }
+
+    /// Take up the [`RunState`] of a continued run.
+    pub fn set_run_state(&mut self, s: RunState) -> Result<()> {
+        for (name, v) in [("mass_injected", s.mass_injected), ("mass_removed", s.mass_removed), ("initial_fluid_mass", s.initial_fluid_mass)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SphError::config(format!("run_state.{name}"), v, "a finite mass >= 0"));
+            }
+        }
+        if s.outlet_reference.is_some_and(|u| !u.is_finite()) || s.outlet_history.iter().any(|(t, u)| !t.is_finite() || !u.is_finite()) {
+            return Err(SphError::config("run_state.outlet", "non-finite", "finite outlet reference and samples"));
+        }
+        self.mass_injected = s.mass_injected;
+        self.mass_removed = s.mass_removed;
+        self.initial_fluid_mass = s.initial_fluid_mass;
+        self.outlet_memory = buffers::OutletMemory::from_parts(s.outlet_reference, s.outlet_history);
+        Ok(())
     }
 
     /// Kinetic energy, peak speed and density variation of the fluid.

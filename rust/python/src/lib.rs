@@ -4,7 +4,7 @@ use marangoni::materials::{PropertyLaw, ThermalProps};
 use marangoni::particles::WallThermal;
 use marangoni::neighbors::Domain;
 use marangoni::particles::{Kind, Particles};
-use marangoni::{Dim, DimOps, Real, Simulation as Engine, SphError, VecD};
+use marangoni::{Dim, DimOps, Real, RunState, Simulation as Engine, SphError, VecD};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
@@ -505,7 +505,8 @@ where
             }
         }
         "density" | "mass" | "h" => {
-            if !vals.iter().all(|v| *v > 0.0) {
+            // reserve (parked) slots carry nothing and may hold zeros
+            if ids.iter().enumerate().any(|(k, &id)| vals[id] <= 0.0 && p.kind[k] != Kind::Parked) {
                 return Err(bad(name, "entries <= 0", "values > 0"));
             }
             let inv_d = 1.0 / D as Real;
@@ -518,7 +519,24 @@ where
                 p.h_rho[k] = p.h[k] * p.rho[k].powf(inv_d);
             }
         }
-        other => return Err(PyValueError::new_err(format!("field {other:?} cannot be set; settable: position, velocity, density, mass, h"))),
+        "pressure" => {
+            for (k, &id) in ids.iter().enumerate() {
+                p.p[k] = vals[id];
+            }
+        }
+        "kind" => {
+            // A continued run with buffers: particles move between fluid, inlet, outlet and
+            // parked; walls stay walls.
+            for (k, &id) in ids.iter().enumerate() {
+                let code = vals[id];
+                let kind = (code.fract() == 0.0 && (0.0..=4.0).contains(&code)).then(|| Kind::from_code(code as u8)).flatten();
+                match kind {
+                    Some(kd) if (kd == Kind::Wall) == (p.kind[k] == Kind::Wall) => p.kind[k] = kd,
+                    _ => return Err(bad(&format!("kind[{id}]"), code, "0 (fluid), 2 (inlet), 3 (outlet) or 4 (parked) for a non-wall particle, 1 for a wall one")),
+                }
+            }
+        }
+        other => return Err(PyValueError::new_err(format!("field {other:?} cannot be set; settable: position, velocity, density, mass, h, temperature, pressure, kind"))),
     }
     Ok(())
 }
@@ -575,6 +593,31 @@ impl Simulation {
     /// Set the simulated time and step count of a run continued from a snapshot.
     fn set_clock(&mut self, time: f64, step: u64) -> PyResult<()> {
         dispatch!(mut self, s => s.set_clock(time, step).map_err(to_py))
+    }
+
+    /// The state that is not a particle field (buffer mass counters, outlet memory).
+    fn run_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let r = dispatch!(self, s => s.run_state());
+        let d = PyDict::new(py);
+        d.set_item("mass_injected", r.mass_injected)?;
+        d.set_item("mass_removed", r.mass_removed)?;
+        d.set_item("initial_fluid_mass", r.initial_fluid_mass)?;
+        d.set_item("outlet_reference", r.outlet_reference)?;
+        d.set_item("outlet_history", r.outlet_history)?;
+        Ok(d)
+    }
+
+    /// Take up the run_state() of a continued run.
+    fn set_run_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
+        check_keys(state, &["mass_injected", "mass_removed", "initial_fluid_mass", "outlet_reference", "outlet_history"], "run_state.")?;
+        let r = RunState {
+            mass_injected: req(state, "mass_injected", "run_state.")?,
+            mass_removed: req(state, "mass_removed", "run_state.")?,
+            initial_fluid_mass: req(state, "initial_fluid_mass", "run_state.")?,
+            outlet_reference: opt(state, "outlet_reference", "run_state.")?,
+            outlet_history: opt(state, "outlet_history", "run_state.")?.unwrap_or_default(),
+        };
+        dispatch!(mut self, s => s.set_run_state(r).map_err(to_py))
     }
 
     #[getter]
