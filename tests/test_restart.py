@@ -89,11 +89,12 @@ def test_cli_restart(core, tmp_path, capsys):
     args = ["run", "poiseuille", "--out", str(tmp_path), "--every", "1e-3", "--quiet"]
     assert main(args + ["--t-end", "2e-3", "--restart"]) == 2
     assert "no run file to continue" in capsys.readouterr().err
-    assert main(args + ["--t-end", "2e-3"]) == 0
+    assert main(args + ["--t-end", "2.5e-3"]) == 0
     assert main(args + ["--t-end", "4e-3", "--restart"]) == 0
     assert "continuing" in capsys.readouterr().err
     run = mg.load(tmp_path / "poiseuille.h5")
-    assert np.allclose(run.times, [0.0, 1e-3, 2e-3, 3e-3, 4e-3])
+    # the continued run keeps the output times of the first (multiples of --every)
+    assert np.allclose(run.times, [0.0, 1e-3, 2e-3, 2.5e-3, 3e-3, 4e-3])
 
 
 def _two_drops() -> mg.Scene:

@@ -146,6 +146,7 @@ class Simulation:
         self._groups_printed = False
         #: Droplet tracker (:meth:`track_droplets`); None = no droplet diagnostics.
         self.tracker: "DropletTracker | None" = None
+        self._resumed_at: float | None = None
 
     @classmethod
     def from_scene(cls, scene: "Scene") -> "Simulation":
@@ -195,6 +196,7 @@ class Simulation:
             state["outlet_history"] = [tuple(x) for x in state.get("outlet_history") or []]  # JSON made them lists
             self._core.set_run_state(state)
         self._core.set_clock(point.time, point.step)
+        self._resumed_at = point.time
         if self.tracker is not None:
             empty = {"alive": {}, "contacts": set(), "on_wall": set(), "next_id": 0}
             self.tracker.seed(point.time, point.step, self.snapshot(), point.droplets or empty)
@@ -465,12 +467,20 @@ class Simulation:
         t_start = self.time
         span = t_end - t_start
         tol = 1e-9 * max(span, abs(t_end), 1e-300)
+        # A continued run keeps the output times of the run it continues (multiples of
+        # ``every`` from t = 0), not a grid shifted to where it stopped.
+        origin = t_start if self._resumed_at is None else 0.0
         k_out = 0
+        if every is not None and origin != t_start:
+            k_out = int(math.floor((t_start - origin) / every))
+            while origin + (k_out + 1) * every <= t_start + tol:
+                k_out += 1
+        self._resumed_at = None
 
         def next_output() -> float:
             if every is None:
                 return t_end
-            return min(t_start + (k_out + 1) * every, t_end)
+            return min(origin + (k_out + 1) * every, t_end)
 
         recorded: list[int] = []
 
