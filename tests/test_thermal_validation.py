@@ -41,6 +41,10 @@ def test_pendse_esmaeeli_coarse_run_has_the_right_fields():
     assert row["error"] < 0.05, row  # relative to T - T_c
     assert 0.7 < row["U_max"] / row["U_max_exact"] < 1.1, row  # sign and size of the interface flow
     assert row["density_variation"] < 0.01, row
+    # the per-sample errors end at the reported ones
+    assert list(row["error_u_at"]) == ["0.7", "0.8", "0.9", "1"]
+    assert row["error_u_at"]["1"] == pytest.approx(row["error_u"], rel=1e-12)
+    assert row["error_Umax_at"]["1"] == pytest.approx(row["error_Umax"], rel=1e-12)
 
 
 def test_eulerian_pendse_esmaeeli_refuses_unequal_layers():

@@ -247,7 +247,9 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
     state; ``resolution`` = particles across the top layer a.  ``error`` = err_T (the
     relative L2 error of T - T_c); the row also holds ``error_u`` (relative L2 of |u|),
     ``error_Umax`` (interface velocity amplitude at t_end), ``error_Umax_mean`` (its mean over the
-    last 30 % of the run) and the dimensionless U_max mu2/(T_0|sigma_T|)."""
+    last 30 % of the run), both errors at 0.7 / 0.8 / 0.9 / 1.0 t_end (``error_u_at``,
+    ``error_Umax_at``: the Lagrangian error grows with the run) and the dimensionless U_max
+    mu2/(T_0|sigma_T|)."""
     base, _, flavour = variant.partition("/")
     if base not in PE_VARIANTS or flavour not in ("", "eulerian", "shifting"):
         raise ValueError(f"variant = {variant!r}: must be one of {', '.join(PE_VARIANTS)}, optionally with '/eulerian' or '/shifting'")
@@ -315,11 +317,16 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
     t0 = time.perf_counter()
     # The end value of U_max wanders by a few % on disordered particles although the flow is
     # steady, so its mean over the last 30 % of the run is reported as well.
-    steps, samples = 0, []
-    for frac in (0.7, 0.8, 0.9, 1.0):
+    # The Lagrangian error grows with the run length (docs/validation.md), so the |u| error
+    # is kept at every sample too.
+    steps, samples, errors_u = 0, [], []
+    fracs = (0.7, 0.8, 0.9, 1.0)
+    for frac in fracs:
         steps += _advance(core, frac * t_stop)
-        xs, ys, _, vs, _, us, _ = state()
+        xs, ys, _, vs, _, us, vxs = state()
         samples.append(amplitude(xs, ys, vs, us))
+        ex = np.hypot(us, vxs)
+        errors_u.append(float(np.linalg.norm(np.linalg.norm(vs, axis=1) - ex) / np.linalg.norm(ex)))
     wall_s = time.perf_counter() - t0
     x, y, T, vel, Tex, uex, vex = state()
     err_T = float(np.linalg.norm(T - Tex) / np.linalg.norm(Tex - P["T_c"]))
@@ -333,6 +340,8 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
             "steps": steps, "wall_s": wall_s, "error": err_T, "error_T_liu": err_T_liu, "error_u": err_u,
             "error_Umax": abs(U_sim - U) / abs(U), "U_max": U_sim, "U_max_exact": U,
             "error_Umax_mean": abs(U_mean - U) / abs(U), "U_max_mean": U_mean,
+            "error_u_at": {f"{f:g}": e for f, e in zip(fracs, errors_u)},
+            "error_Umax_at": {f"{f:g}": abs(u - U) / abs(U) for f, u in zip(fracs, samples)},
             "U_max_dimensionless": U_sim * mu2 / (P["T_0"] * abs(P["sigma_T"])),
             "U_max_dimensionless_exact": U * mu2 / (P["T_0"] * abs(P["sigma_T"])),
             "Re": rho * abs(U) * a / mu1, "density_variation": diag["density_variation"], "t_end": core.time}
