@@ -11,7 +11,9 @@ Layout of one run file (DESIGN §6)::
                                 the inflow reserve, to be skipped), and with
                                 an interface colour, normal (N, D), curvature,
                                 surface_delta (float64)
-                                attrs: time, step, failed
+                                attrs: time, step, failed, run_state (JSON: the
+                                engine's buffer mass counters and outlet memory, for
+                                Simulation.resume)
     /diagnostics/<name>         1-D, one entry per written step: step, time, dt,
                                 kinetic_energy, max_speed, density_variation,
                                 binding_limit (string); droplet_count when tracking
