@@ -143,26 +143,28 @@ def test_resume_keeps_the_droplet_ids(core, tmp_path):
         other.resume(out)
 
 
-def _inflow() -> mg.Scene:
+def _inflow(thermal: bool = False) -> mg.Scene:
     """A channel fed by an inlet and drained by a characteristic outlet (test_inflow.py)."""
     scene = mg.Scene(dim=2, dx=1e-4, domain_min=[0.0, 0.0], domain_max=[2e-3, 1e-3], velocity_scale=0.01)
-    scene.add_fluid(mg.Fluid("water", density=1000.0, viscosity=1e-3))
-    scene.add_region("water", mg.Box([0.0, 0.0], [2e-3, 1e-3]))
+    heat = {"conductivity": 0.6, "heat_capacity": 4186.0} if thermal else {}
+    scene.add_fluid(mg.Fluid("water", density=1000.0, viscosity=1e-3, **heat))
+    scene.add_region("water", mg.Box([0.0, 0.0], [2e-3, 1e-3]), temperature=300.0 if thermal else None)
     scene.add_wall("bottom")
     scene.add_wall("top")
-    scene.add_inlet("left", "water", velocity=0.01)
+    scene.add_inlet("left", "water", velocity=0.01, **({"temperature": 310.0} if thermal else {}))
     scene.add_outlet("right")
     return scene
 
 
-def test_resume_takes_up_the_buffers(core, tmp_path):
+@pytest.mark.parametrize("thermal", [False, True])
+def test_resume_takes_up_the_buffers(core, tmp_path, thermal):
     out = tmp_path / "run.h5"
-    first = _inflow().build()
+    first = _inflow(thermal).build()
     first.run(0.03, every=0.015, output=out, progress=False)  # 3 rows in, 3 dx of inflow
-    straight = _inflow().build()
+    straight = _inflow(thermal).build()
     straight.run(0.06, every=0.015, progress=False)
 
-    again = _inflow().build()
+    again = _inflow(thermal).build()
     again.resume(out)
     assert again.core.mass_balance()["injected"] == pytest.approx(first.core.mass_balance()["injected"], rel=1e-12)
     again.run(0.06, every=0.015, output=out, progress=False)
@@ -189,3 +191,54 @@ def test_resume_takes_up_the_buffers(core, tmp_path):
     assert dist.min(axis=1).max() < 0.05 * dx
     assert np.median(dist.min(axis=1)) < 1e-3 * dx
     assert abs(va[:, 0].mean() - vb[:, 0].mean()) < 1e-3 * 0.01
+
+
+def test_a_refused_or_incomplete_snapshot_leaves_the_file_as_it_was(core, tmp_path):
+    out = tmp_path / "run.h5"
+    sim = _two_drops().build()
+    sim.track_droplets("drop")
+    sim.run(0.05, every=0.05, output=out, progress=False)
+    good = sim.step_count
+    with mg.io.RunWriter(out, dim=2, n_particles=sim.n_particles, mode="a") as w:
+        w.write_frame(good + 9, 0.06, sim.snapshot(), failed=True)
+        w.mark_failed("non-finite velocity")
+    # a check that fails (the droplets do not match) changes nothing
+    with h5py.File(out, "a") as f:
+        f["diagnostics/droplets/0/centroid"][-1] += 0.1
+    other = _two_drops().build()
+    other.track_droplets("drop")
+    with pytest.raises(ValueError, match="not the snapshot"):
+        other.resume(out)
+    run = mg.load(out)
+    assert run.failed and run.steps[-1] == good + 9
+    with h5py.File(out, "a") as f:
+        f["diagnostics/droplets/0/centroid"][-1] -= 0.1
+    # a snapshot cut short by a crash (no density, no diagnostics row) is passed over
+    with h5py.File(out, "a") as f:
+        g = f["steps"].create_group(mg.io.step_name(good + 20))
+        g.attrs.update({"time": 0.07, "step": good + 20, "failed": False})
+        g.create_dataset("position", data=sim.positions)
+    again = _two_drops().build()
+    again.track_droplets("drop")
+    assert again.resume(out) == pytest.approx(0.05)
+    run = mg.load(out)
+    assert not run.failed and run.steps[-1] == good
+
+
+def test_a_tracker_added_on_resume_starts_its_ids(core, tmp_path):
+    out = tmp_path / "run.h5"
+    _two_drops().build().run(0.05, output=out, progress=False)
+    again = _two_drops().build()
+    again.track_droplets("drop")
+    again.resume(out)
+    again.run(0.1, every=0.05, output=out, progress=False)
+    assert sorted(mg.load(out).droplets) == [0, 1]
+
+
+def test_buffer_kinds_are_refused_without_buffers(core):
+    sim = _drop().build()
+    kind = sim.kind.astype(float)
+    kind[-1] = 2.0
+    with pytest.raises(ValueError, match=r"kind\[1599\].*no buffers"):
+        sim.core.set_field("kind", kind)
+    assert np.count_nonzero(sim.kind == 2) == 0  # nothing written

@@ -49,7 +49,7 @@ import os
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterator, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 from xml.sax.saxutils import escape, quoteattr
 
 import h5py
@@ -301,14 +301,17 @@ def _differing_keys(a: Any, b: Any, prefix: str = "") -> list[str]:
     return [] if a == b else [prefix.rstrip(".") or "(top level)"]
 
 
-def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: int, n_particles: int) -> ResumePoint:
+def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: int, n_particles: int,
+                   required: Sequence[str] = (), check: Callable[[ResumePoint], None] | None = None) -> ResumePoint:
     """Make the run file ``path`` ready to be continued and return its last good snapshot.
 
     The file must have been written by a scene with the same engine configuration
     (``config``, compared with the ``options`` in ``/meta``), dimension and particle count.
-    Snapshots after the last one not tagged ``failed``, and the diagnostics rows after it,
-    are removed, and ``/meta`` is no longer marked failed.  Droplet series and events are
-    truncated the same way, and the state of their tracker at that snapshot is returned
+    A good snapshot is not tagged ``failed``, holds every field in ``required`` and has its
+    diagnostics row (a crash while writing leaves neither).  ``check`` sees the chosen
+    snapshot before anything is changed and may refuse it by raising.  Then the snapshots
+    after it, their diagnostics rows, droplet series and events are removed, ``/meta`` is no
+    longer marked failed, and the tracker's state at that snapshot is returned
     (:attr:`ResumePoint.droplets`)."""
     path = Path(path)
     if not path.is_file():
@@ -329,16 +332,27 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
             raise ValueError(f"{path}: the run was made with a different configuration ({', '.join(diff[:5])} differ); "
                              "continue it with the case it was made with")
         diag = f.get("diagnostics")
+        rows = set(np.asarray(diag["step"]).astype(np.int64).tolist()) if diag is not None and "step" in diag else None
         steps = f["steps"]
         names = sorted(steps, key=lambda n: int(steps[n].attrs["step"]))
-        good = [n for n in names if not bool(steps[n].attrs.get("failed", False))]
+
+        def usable(n: str) -> bool:
+            g = steps[n]
+            return (not bool(g.attrs.get("failed", False)) and all(k in g for k in required)
+                    and (rows is None or int(g.attrs["step"]) in rows))
+
+        good = [n for n in names if usable(n)]
         if not good:
-            raise ValueError(f"{path}: no snapshot to continue from (none, or all tagged failed)")
+            raise ValueError(f"{path}: no snapshot to continue from (none, or all tagged failed or incomplete)")
         last = steps[good[-1]]
         step, time = int(last.attrs["step"]), float(last.attrs["time"])
         fields = {k: np.asarray(last[k]) for k in last}
         run_state = json.loads(last.attrs["run_state"]) if "run_state" in last.attrs else None
         dropped = [n for n in names if int(steps[n].attrs["step"]) > step]
+        droplets = _droplet_state(diag, step, time) if diag is not None and "droplets" in diag else None
+        point = ResumePoint(step, time, fields, len(dropped), run_state, droplets)
+        if check is not None:
+            check(point)
         for n in dropped:
             del steps[n]
         if diag is not None and "step" in diag:
@@ -346,32 +360,33 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
             for k in diag:
                 if isinstance(diag[k], h5py.Dataset) and diag[k].shape[0] > keep:
                     diag[k].resize((keep,) + diag[k].shape[1:])
-        droplets = _truncate_droplets(diag, step, time) if diag is not None and "droplets" in diag else None
+        if droplets is not None:
+            _truncate_droplets(diag, step, time)
         meta.attrs["failed"] = False
         meta.attrs["error"] = ""
         f.flush()
         xdmf = path.with_suffix(".xdmf")
         if xdmf.exists():
             write_xdmf(f, xdmf)
-    return ResumePoint(step, time, fields, len(dropped), run_state, droplets)
+    return point
 
 
-def _truncate_droplets(diag: h5py.Group, step: int, time: float) -> dict[str, Any]:
-    """Cut the droplet series after ``step`` and the events after ``time``; the tracker's
-    state at that snapshot."""
+def _events_kept(ev: h5py.Group, time: float) -> int:
+    return int(np.count_nonzero(np.asarray(ev["time"]) <= time * (1 + 1e-12)))
+
+
+def _droplet_state(diag: h5py.Group, step: int, time: float) -> dict[str, Any]:
+    """The tracker's state at the snapshot ``step`` (read only): the droplets alive there,
+    the pairs that touched and the ids that touched the wall up to ``time``, the next id."""
     drops = diag["droplets"]
     alive: dict[int, dict[str, Any]] = {}
     max_id = -1
-    for name in list(drops):
+    for name in drops:
         g = drops[name]
         steps = np.asarray(g["step"])
         keep = int(np.count_nonzero(steps <= step))
         if keep == 0:
-            del drops[name]
             continue
-        for k in g:
-            if g[k].shape[0] > keep:
-                g[k].resize((keep,) + g[k].shape[1:])
         max_id = max(max_id, int(name))
         if int(steps[keep - 1]) == step:
             alive[int(name)] = {"centroid": np.asarray(g["centroid"][keep - 1]), "count": int(g["count"][keep - 1])}
@@ -379,10 +394,7 @@ def _truncate_droplets(diag: h5py.Group, step: int, time: float) -> dict[str, An
     on_wall: set[int] = set()
     ev = diag.get("events")
     if ev is not None and "time" in ev:
-        keep = int(np.count_nonzero(np.asarray(ev["time"]) <= time * (1 + 1e-12)))
-        for k in ev:
-            if ev[k].shape[0] > keep:
-                ev[k].resize((keep,))
+        keep = _events_kept(ev, time)
         kinds = [k.decode() if isinstance(k, bytes) else str(k) for k in ev["kind"][:keep]]
         for kind, ids, new_ids in zip(kinds, ev["ids"][:keep], ev["new_ids"][:keep]):
             if kind == "contact":
@@ -391,6 +403,26 @@ def _truncate_droplets(diag: h5py.Group, step: int, time: float) -> dict[str, An
                 on_wall.update(int(x) for x in ids)
             max_id = max([max_id, *(int(x) for x in new_ids)])
     return {"alive": alive, "contacts": contacts, "on_wall": on_wall, "next_id": max_id + 1}
+
+
+def _truncate_droplets(diag: h5py.Group, step: int, time: float) -> None:
+    """Cut the droplet series after ``step`` and the events after ``time``."""
+    drops = diag["droplets"]
+    for name in list(drops):
+        g = drops[name]
+        keep = int(np.count_nonzero(np.asarray(g["step"]) <= step))
+        if keep == 0:
+            del drops[name]
+            continue
+        for k in g:
+            if g[k].shape[0] > keep:
+                g[k].resize((keep,) + g[k].shape[1:])
+    ev = diag.get("events")
+    if ev is not None and "time" in ev:
+        keep = _events_kept(ev, time)
+        for k in ev:
+            if ev[k].shape[0] > keep:
+                ev[k].resize((keep,))
 
 
 def _json_default(o: Any) -> Any:

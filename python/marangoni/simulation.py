@@ -161,12 +161,12 @@ class Simulation:
         This simulation must come from the same scene (the engine configuration, dimension
         and particle count are checked against the file).  Positions, velocities, density,
         mass, h, pressure and temperature are taken from the snapshot and the clock is set to its
-        time and step; snapshots after it (a failed one, or any a crash left) and their
-        diagnostics rows are removed.  A following :meth:`run` with ``output=path`` appends.
+        time and step; snapshots after it (a failed one, an incomplete one a crash left, any
+        later) and their diagnostics rows are removed, after every check has passed.  A following :meth:`run` with ``output=path`` appends.
         The continued run is the same to round-off, not bit for bit: its first step
         recomputes the accelerations from the full-step velocity.  A droplet tracker
         (:meth:`track_droplets`, set up before this call) takes up the ids the file recorded
-        at that snapshot; inlet/outlet buffers take up their particles' kinds, mass counters
+        at that snapshot (a run that did not track starts its ids at 0); inlet/outlet buffers take up their particles' kinds, mass counters
         and outlet memory (the snapshot's ``run_state``).  A run whose inlet outgrew its
         reserve has more particles than its scene and cannot be continued."""
         from .io import prepare_resume
@@ -175,31 +175,39 @@ class Simulation:
         if path.suffix != ".h5":
             path = path.with_suffix(".h5")
         buffers = bool(self.config.get("buffers"))
-        point = prepare_resume(path, config=self.config, dim=self.dim, n_particles=self.n_particles)
-        # particles move between fluid, inlet, outlet and reserve slots in a scene with buffers
-        for name in ("phase",) if buffers else ("phase", "kind"):
-            if name in point.fields and not np.array_equal(point.fields[name], getattr(self._core, name)):
-                raise ValueError(f"{path}: the snapshot's {name} differs from this scene's: not the same scene")
-        if buffers:
-            if point.run_state is None:
+        energy = bool(self.config.get("energy"))
+        required = [*SNAPSHOT_FIELDS, *(("temperature",) if energy else ())]
+
+        def check(point: Any) -> None:
+            # Refuse before the file is touched. With buffers, slots move between fluid, inlet,
+            # outlet and reserve, and a reused slot takes the inlet fluid's phase: only the
+            # walls must be the scene's.
+            kind, phase = np.asarray(point.fields["kind"]), np.asarray(point.fields["phase"])
+            same = (kind == 1) | (self.kind == 1) if buffers else np.ones(len(kind), bool)
+            for name, stored, mine in (("kind", kind, self.kind), ("phase", phase, self.phase)):
+                bad = np.nonzero(same & (stored != mine))[0]
+                if len(bad):
+                    raise ValueError(f"{path}: the snapshot's {name} differs from this scene's at {len(bad)} particles "
+                                     f"(first: index {bad[0]}, {stored[bad[0]]} against {mine[bad[0]]}): not the same scene")
+            if buffers and point.run_state is None:
                 raise ValueError(f"{path}: the snapshot holds no run state (buffer mass counters, outlet memory): "
                                  "written by an older version, it cannot be continued")
+            if self.tracker is not None and point.droplets is not None:
+                self.tracker.seed(point.time, point.step, point.fields, point.droplets)
+
+        point = prepare_resume(path, config=self.config, dim=self.dim, n_particles=self.n_particles,
+                               required=required, check=check)
+        if buffers:
             self._core.set_field("kind", np.asarray(point.fields["kind"], dtype=np.float64))
-        names = ["position", "velocity", "density", "mass", "h", "pressure"]
-        if self.config.get("energy"):
-            names.append("temperature")
-        for name in names:
-            if name in point.fields:
-                self._core.set_field(name, np.asarray(point.fields[name], dtype=np.float64))
+            self._core.set_field("phase", np.asarray(point.fields["phase"], dtype=np.float64))
+        for name in ("position", "velocity", "density", "mass", "h", "pressure", *(("temperature",) if energy else ())):
+            self._core.set_field(name, np.asarray(point.fields[name], dtype=np.float64))
         if point.run_state is not None:
             state = dict(point.run_state)
             state["outlet_history"] = [tuple(x) for x in state.get("outlet_history") or []]  # JSON made them lists
             self._core.set_run_state(state)
         self._core.set_clock(point.time, point.step)
         self._resumed_at = point.time
-        if self.tracker is not None:
-            empty = {"alive": {}, "contacts": set(), "on_wall": set(), "next_id": 0}
-            self.tracker.seed(point.time, point.step, self.snapshot(), point.droplets or empty)
         self._outputs.add(path.resolve())
         if point.dropped:
             sys.stderr.write(f"marangoni: {path}: removed {point.dropped} snapshot(s) after step {point.step}\n")

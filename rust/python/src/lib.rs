@@ -474,8 +474,11 @@ where
         let d2 = PyDict::new(arr.py());
         d2.set_item(name, arr)?;
         let Some((_, vals)) = array_f64(&d2, name, Some(n), 1)? else { unreachable!() };
-        if !vals.iter().all(|v| v.is_finite() && *v > 0.0) {
-            return Err(bad(name, "entries not finite or <= 0", "absolute temperatures > 0 K"));
+        let parts = sim.particles();
+        // reserve (parked) slots carry nothing and may hold zeros
+        let bad_t = parts.id.iter().zip(&parts.kind).map(|(&id, kd)| (id as usize, *kd)).find(|&(id, kd)| !(vals[id].is_finite() && (vals[id] > 0.0 || kd == Kind::Parked)));
+        if let Some((id, _)) = bad_t {
+            return Err(bad(&format!("temperature[{id}]"), vals[id], "an absolute temperature > 0 K"));
         }
         let p = sim.particles_mut();
         for k in 0..n {
@@ -488,6 +491,8 @@ where
         return Err(bad(name, "non-finite entries", "finite values"));
     }
     let domain = sim.config().domain.clone();
+    let has_buffers = !sim.config().buffers.is_empty();
+    let n_fluids = sim.config().fluids.len();
     let p = sim.particles_mut();
     let ids: Vec<usize> = p.id.iter().map(|&i| i as usize).collect();
     match name {
@@ -506,8 +511,8 @@ where
         }
         "density" | "mass" | "h" => {
             // reserve (parked) slots carry nothing and may hold zeros
-            if ids.iter().enumerate().any(|(k, &id)| vals[id] <= 0.0 && p.kind[k] != Kind::Parked) {
-                return Err(bad(name, "entries <= 0", "values > 0"));
+            if let Some((_, &id)) = ids.iter().enumerate().find(|&(k, &id)| vals[id] <= 0.0 && p.kind[k] != Kind::Parked) {
+                return Err(bad(&format!("{name}[{id}]"), vals[id], "a value > 0"));
             }
             let inv_d = 1.0 / D as Real;
             for (k, &id) in ids.iter().enumerate() {
@@ -526,17 +531,35 @@ where
         }
         "kind" => {
             // A continued run with buffers: particles move between fluid, inlet, outlet and
-            // parked; walls stay walls.
+            // parked; walls stay walls. Checked in full before anything is written.
+            let mut kinds = Vec::with_capacity(n);
             for (k, &id) in ids.iter().enumerate() {
                 let code = vals[id];
                 let kind = (code.fract() == 0.0 && (0.0..=4.0).contains(&code)).then(|| Kind::from_code(code as u8)).flatten();
                 match kind {
-                    Some(kd) if (kd == Kind::Wall) == (p.kind[k] == Kind::Wall) => p.kind[k] = kd,
-                    _ => return Err(bad(&format!("kind[{id}]"), code, "0 (fluid), 2 (inlet), 3 (outlet) or 4 (parked) for a non-wall particle, 1 for a wall one")),
+                    Some(kd) if (kd == Kind::Wall) == (p.kind[k] == Kind::Wall) && (has_buffers || matches!(kd, Kind::Fluid | Kind::Wall)) => kinds.push(kd),
+                    _ => {
+                        let allowed = if has_buffers { "0 (fluid), 2 (inlet), 3 (outlet) or 4 (parked) for a non-wall particle, 1 for a wall one" } else { "0 (fluid) or 1 (wall) as the scene has it (no buffers)" };
+                        return Err(bad(&format!("kind[{id}]"), code, allowed));
+                    }
                 }
             }
+            p.kind.copy_from_slice(&kinds);
         }
-        other => return Err(PyValueError::new_err(format!("field {other:?} cannot be set; settable: position, velocity, density, mass, h, temperature, pressure, kind"))),
+        "phase" => {
+            let fluids = n_fluids as f64;
+            let bad_phase = ids.iter().enumerate().find(|&(k, &id)| {
+                let v = vals[id];
+                v.fract() != 0.0 || v < 0.0 || v >= fluids || (p.kind[k] == Kind::Wall && v as u32 != p.phase[k])
+            });
+            if let Some((_, &id)) = bad_phase {
+                return Err(bad(&format!("phase[{id}]"), vals[id], &format!("a fluid index in [0, {}] (a wall keeps its own)", n_fluids - 1)));
+            }
+            for (k, &id) in ids.iter().enumerate() {
+                p.phase[k] = vals[id] as u32;
+            }
+        }
+        other => return Err(PyValueError::new_err(format!("field {other:?} cannot be set; settable: position, velocity, density, mass, h, temperature, pressure, kind, phase"))),
     }
     Ok(())
 }
