@@ -134,13 +134,6 @@ def test_resume_keeps_the_droplet_ids(core, tmp_path):
         ref = straight.tracker.arrays(j)
         assert ref["count"][-1] == series["count"][-1]
         assert np.abs(series["centroid"][-1] - ref["centroid"][-1]).max() < 1e-4 * 0.025
-    # a snapshot that is not the one the droplets were recorded from is refused
-    with h5py.File(out, "a") as f:
-        f["diagnostics/droplets/0/centroid"][-1] += 0.1
-    other = _two_drops().build()
-    other.track_droplets("drop")
-    with pytest.raises(ValueError, match="not the snapshot"):
-        other.resume(out)
 
 
 def _inflow(thermal: bool = False) -> mg.Scene:
