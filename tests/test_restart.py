@@ -95,6 +95,11 @@ def test_cli_restart(core, tmp_path, capsys):
     run = mg.load(tmp_path / "poiseuille.h5")
     # the continued run keeps the output times of the first (multiples of --every)
     assert np.allclose(run.times, [0.0, 1e-3, 2e-3, 2.5e-3, 3e-3, 4e-3])
+    assert run.meta["run"]["t_end"] == pytest.approx(4e-3)
+    # a case with no run file here is refused, and nothing is written for it
+    case = (tmp_path / "poiseuille.toml").read_text()
+    assert main(["run", "hydrostatic", "--out", str(tmp_path), "--t-end", "5e-3", "--quiet", "--restart"]) == 2
+    assert (tmp_path / "poiseuille.toml").read_text() == case and not (tmp_path / "hydrostatic.toml").exists()
 
 
 def _two_drops() -> mg.Scene:

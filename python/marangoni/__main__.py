@@ -49,7 +49,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     h5 = out_dir / f"{name}.h5"
-    if scene.case_text:
+    if scene.case_text and not args.restart:  # a continued run keeps the case it was made with
         (out_dir / f"{name}.toml").write_text(scene.case_text)
     try:
         sim = scene.build()

@@ -128,6 +128,8 @@ class RunWriter:
                     f"{self.path}: cannot append: the file holds dim={meta.attrs.get('dim')}, "
                     f"n_particles={meta.attrs.get('n_particles')}; this run has dim={dim}, n_particles={n_particles}"
                 )
+            if run_options is not None:  # a continued run: its own t_end and output_every
+                meta.attrs["run"] = json.dumps(dict(run_options), default=_json_default)
         else:
             meta = self._f.create_group("meta")
             meta.attrs["case"] = case_text or ""
