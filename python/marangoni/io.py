@@ -358,10 +358,7 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
         for n in dropped:
             del steps[n]
         if diag is not None and "step" in diag:
-            keep = int(np.count_nonzero(np.asarray(diag["step"]) <= step))
-            for k in diag:
-                if isinstance(diag[k], h5py.Dataset) and diag[k].shape[0] > keep:
-                    diag[k].resize((keep,) + diag[k].shape[1:])
+            _keep_rows(diag, int(np.count_nonzero(np.asarray(diag["step"]) <= step)))
         if droplets is not None:
             _truncate_droplets(diag, step, time)
         meta.attrs["failed"] = False
@@ -373,37 +370,35 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
     return point
 
 
-def _events_kept(ev: h5py.Group, time: float) -> int:
-    return int(np.count_nonzero(np.asarray(ev["time"]) <= time * (1 + 1e-12)))
+def _keep_rows(g: h5py.Group, keep: int) -> None:
+    """Cut every dataset of ``g`` to its first ``keep`` rows."""
+    for k in g:
+        if isinstance(g[k], h5py.Dataset) and g[k].shape[0] > keep:
+            g[k].resize((keep,) + g[k].shape[1:])
 
 
 def _droplet_state(diag: h5py.Group, step: int, time: float) -> dict[str, Any]:
     """The tracker's state at the snapshot ``step`` (read only): the droplets alive there,
     the pairs that touched and the ids that touched the wall up to ``time``, the next id."""
-    drops = diag["droplets"]
+    series, events = _read_droplets(diag)
     alive: dict[int, dict[str, Any]] = {}
     max_id = -1
-    for name in drops:
-        g = drops[name]
-        steps = np.asarray(g["step"])
-        keep = int(np.count_nonzero(steps <= step))
-        if keep == 0:
-            continue
-        max_id = max(max_id, int(name))
-        if int(steps[keep - 1]) == step:
-            alive[int(name)] = {"centroid": np.asarray(g["centroid"][keep - 1]), "count": int(g["count"][keep - 1])}
+    for did, s in series.items():
+        at = np.nonzero(np.asarray(s["step"]) == step)[0]
+        if np.any(np.asarray(s["step"]) <= step):
+            max_id = max(max_id, did)
+        if len(at):
+            alive[did] = {"centroid": np.asarray(s["centroid"][at[-1]]), "count": int(s["count"][at[-1]])}
     contacts: set[tuple[int, int]] = set()
     on_wall: set[int] = set()
-    ev = diag.get("events")
-    if ev is not None and "time" in ev:
-        keep = _events_kept(ev, time)
-        kinds = [k.decode() if isinstance(k, bytes) else str(k) for k in ev["kind"][:keep]]
-        for kind, ids, new_ids in zip(kinds, ev["ids"][:keep], ev["new_ids"][:keep]):
-            if kind == "contact":
-                contacts.add(tuple(sorted(int(x) for x in ids)))  # type: ignore[arg-type]
-            elif kind == "wall_contact":
-                on_wall.update(int(x) for x in ids)
-            max_id = max([max_id, *(int(x) for x in new_ids)])
+    for e in events:
+        if e.time > time * (1 + 1e-12):
+            continue
+        if e.kind == "contact":
+            contacts.add(tuple(sorted(e.ids)))  # type: ignore[arg-type]
+        elif e.kind == "wall_contact":
+            on_wall.update(e.ids)
+        max_id = max([max_id, *e.new_ids])
     return {"alive": alive, "contacts": contacts, "on_wall": on_wall, "next_id": max_id + 1}
 
 
@@ -411,20 +406,14 @@ def _truncate_droplets(diag: h5py.Group, step: int, time: float) -> None:
     """Cut the droplet series after ``step`` and the events after ``time``."""
     drops = diag["droplets"]
     for name in list(drops):
-        g = drops[name]
-        keep = int(np.count_nonzero(np.asarray(g["step"]) <= step))
+        keep = int(np.count_nonzero(np.asarray(drops[name]["step"]) <= step))
         if keep == 0:
             del drops[name]
-            continue
-        for k in g:
-            if g[k].shape[0] > keep:
-                g[k].resize((keep,) + g[k].shape[1:])
+        else:
+            _keep_rows(drops[name], keep)
     ev = diag.get("events")
     if ev is not None and "time" in ev:
-        keep = _events_kept(ev, time)
-        for k in ev:
-            if ev[k].shape[0] > keep:
-                ev[k].resize((keep,))
+        _keep_rows(ev, int(np.count_nonzero(np.asarray(ev["time"]) <= time * (1 + 1e-12))))
 
 
 def _json_default(o: Any) -> Any:

@@ -47,6 +47,12 @@ def core_module() -> Any:
     return _core
 
 
+def _h5_path(path: str | os.PathLike) -> Path:
+    """The run file of an output path (``.h5`` added or put in place of another suffix)."""
+    p = Path(path)
+    return p if p.suffix == ".h5" else p.with_suffix(".h5")
+
+
 def _fmt_duration(s: float) -> str:
     if not math.isfinite(s):
         return "--:--"
@@ -171,9 +177,7 @@ class Simulation:
         reserve has more particles than its scene and cannot be continued."""
         from .io import prepare_resume
 
-        path = Path(path)
-        if path.suffix != ".h5":
-            path = path.with_suffix(".h5")
+        path = _h5_path(path)
         buffers = bool(self.config.get("buffers"))
         energy = bool(self.config.get("energy"))
         required = [*SNAPSHOT_FIELDS, *(("temperature",) if energy else ())]
@@ -550,9 +554,7 @@ class Simulation:
 
     # ---- output ----------------------------------------------------------------------
     def _open(self, output: str | os.PathLike, t_end: float, every: float | None) -> RunWriter:
-        path = Path(output)
-        if path.suffix != ".h5":
-            path = path.with_suffix(".h5")
+        path = _h5_path(output)
         key = path.resolve()
         mode = "a" if key in self._outputs else "w"
         run_options = dict(self.run_options)
