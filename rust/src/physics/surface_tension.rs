@@ -41,6 +41,12 @@ where
     let p = ctx.p;
     let c = |j: usize| if p.phase[j] == it.b { 1.0 } else { 0.0 };
     colour.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ci)| {
+        // A fluid particle whose fluid neighbours all share its colour has c̄ = c exactly
+        // (Σ c w / Σ w with one c): the bulk skips the kernel sums.
+        if p.kind[i] == Kind::Fluid && ctx.nbrs.neighbors(i).iter().all(|&j| p.kind[j as usize] != Kind::Fluid || c(j as usize) == c(i)) {
+            *ci = c(i);
+            return;
+        }
         let hi = p.h[i];
         let (mut s, mut norm) = (0.0, 0.0);
         if p.kind[i] == Kind::Fluid {
@@ -130,10 +136,18 @@ where
         (n, gt, skipped)
     };
     // ∇T feeds only the Marangoni stress, which acts where n ≠ 0; the colour is exactly
-    // uniform (n = 0) in the bulk, whose particles skip the corrected sweep (6 of the 14 ms
-    // of the interface passes at 40k particles). Particles beside a wetting wall are few:
-    // they redo their sweep with the correction.
+    // uniform (n = 0) in the bulk, whose particles skip the corrected sweep. Particles
+    // beside a wetting wall are few: they redo their sweep with the correction.
     let row = |i: usize, with_t: bool| -> (VecD<D>, VecD<D>) {
+        if with_t && !one_sided_at_wetting_walls {
+            // The colour alone tells the band (some neighbour's c̄ differs): band particles
+            // take one corrected sweep, not an uncorrected one first.
+            if ctx.nbrs.neighbors(i).iter().all(|&j| colour[j as usize] == colour[i]) {
+                return (VecD::<D>::zeros(), VecD::<D>::zeros());
+            }
+            let (n, gt, _) = sweep(i, true, false);
+            return if n != VecD::<D>::zeros() { (n, gt) } else { (n, VecD::<D>::zeros()) };
+        }
         let (n, gt, skipped) = sweep(i, false, false);
         let band = with_t && n != VecD::<D>::zeros();
         if skipped || band {
