@@ -721,7 +721,11 @@ where
             a.par_iter_mut().zip(a_s.par_iter()).with_min_len(MIN_ROWS).for_each(|(ai, si)| *ai += si);
             if self.has_wetting {
                 match self.cfg.wetting_model {
-                    WettingModel::Adhesion => wall_force_to_fluid::<K, D>(&self.ctx(), it, self.cfg.csf_threshold, self.cfg.csf_density_scaled, &mut a, &mut a_s),
+                    WettingModel::Adhesion => {
+                        let mut share = std::mem::take(&mut self.scratch_v);
+                        wall_force_to_fluid::<K, D>(&self.ctx(), it, self.cfg.csf_threshold, self.cfg.csf_density_scaled, &mut share, &mut a, &mut a_s);
+                        self.scratch_v = share;
+                    }
                     WettingModel::ContactLineForce => contact_line_acceleration::<K, D>(&self.ctx(), it, self.cfg.csf_threshold, self.cfg.csf_density_scaled, &mut a, &mut a_s),
                 }
             }

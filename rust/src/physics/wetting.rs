@@ -208,7 +208,9 @@ where
 /// fluid alone received 17–43 % of it and the contact line stopped 4–12° short of θ_eq. Each
 /// wall particle's force F_w = σ κ_w n_w V_w is therefore spread over its fluid neighbours with
 /// the weights V_i W_iw / Σ_f V_f W_fw, which keeps the total: a_i += Σ_w F_w W_iw / (S_w ρ̂).
-pub fn wall_force_to_fluid<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, density_scaled: bool, a: &mut [VecD<D>], a_surface: &mut [VecD<D>])
+/// `share` is a reused buffer (F_w / S_w per particle).
+#[allow(clippy::too_many_arguments)]
+pub fn wall_force_to_fluid<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, density_scaled: bool, share: &mut Vec<VecD<D>>, a: &mut [VecD<D>], a_surface: &mut [VecD<D>])
 where
     Dim<D>: DimOps,
 {
@@ -217,34 +219,33 @@ where
     let thermal = ctx.cfg.energy;
     let wetting = |j: usize| p.kind[j] == Kind::Wall && p.contact_angle0[j].is_finite();
     // Per wall particle: F_w / S_w (zero where the wall carries no normal).
-    let share: Vec<VecD<D>> = (0..p.len())
-        .into_par_iter()
-        .with_min_len(MIN_ROWS)
-        .map(|w| {
-            let nw = p.normal[w];
-            if !wetting(w) || reliable_normal(&nw, p.h[w], threshold).is_none() {
-                return VecD::<D>::zeros();
+    let wall_share = |w: usize| -> VecD<D> {
+        let nw = p.normal[w];
+        if !wetting(w) || reliable_normal(&nw, p.h[w], threshold).is_none() {
+            return VecD::<D>::zeros();
+        }
+        let (xw, hw) = (p.x[w], p.h[w]);
+        let support2 = (K::SUPPORT * hw) * (K::SUPPORT * hw);
+        let mut s = 0.0;
+        for &f in ctx.nbrs.neighbors(w) {
+            let f = f as usize;
+            if p.kind[f] != Kind::Fluid || (p.phase[f] != it.a && p.phase[f] != it.b) {
+                continue;
             }
-            let (xw, hw) = (p.x[w], p.h[w]);
-            let support2 = (K::SUPPORT * hw) * (K::SUPPORT * hw);
-            let mut s = 0.0;
-            for &f in ctx.nbrs.neighbors(w) {
-                let f = f as usize;
-                if p.kind[f] != Kind::Fluid || (p.phase[f] != it.a && p.phase[f] != it.b) {
-                    continue;
-                }
-                let r2 = ctx.domain.min_image(xw - p.x[f]).norm_squared();
-                if r2 < support2 {
-                    s += p.mass[f] / p.rho[f] * K::w(r2.sqrt(), hw);
-                }
+            let r2 = ctx.domain.min_image(xw - p.x[f]).norm_squared();
+            if r2 < support2 {
+                s += p.mass[f] / p.rho[f] * K::w(r2.sqrt(), hw);
             }
-            if s <= 0.0 {
-                return VecD::<D>::zeros();
-            }
-            let sigma = if thermal { it.sigma_at(p.temperature[w]) } else { it.sigma };
-            nw * (sigma * p.curvature[w] * p.mass[w] / p.rho[w] / s)
-        })
-        .collect();
+        }
+        if s <= 0.0 {
+            return VecD::<D>::zeros();
+        }
+        let sigma = if thermal { it.sigma_at(p.temperature[w]) } else { it.sigma };
+        nw * (sigma * p.curvature[w] * p.mass[w] / p.rho[w] / s)
+    };
+    share.resize(p.len(), VecD::<D>::zeros());
+    share.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(w, out)| *out = wall_share(w));
+    let share: &[VecD<D>] = share;
     a.par_iter_mut().zip(a_surface.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (ai, si))| {
         if p.kind[i] != Kind::Fluid || (p.phase[i] != it.a && p.phase[i] != it.b) {
             return;
