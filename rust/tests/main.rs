@@ -1,6 +1,7 @@
 //! Integration tests, one binary.
 mod band_curvature;
 mod buffers;
+mod colour;
 mod common;
 mod heat;
 mod kernel;
