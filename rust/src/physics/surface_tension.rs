@@ -135,26 +135,23 @@ where
         }
         (n, gt, skipped)
     };
-    // ∇T feeds only the Marangoni stress, which acts where n ≠ 0; the colour is exactly
-    // uniform (n = 0) in the bulk, whose particles skip the corrected sweep. Particles
-    // beside a wetting wall are few: they redo their sweep with the correction.
+    // The colour alone tells the band (some neighbour's c̄ differs); outside it n = 0 exactly,
+    // and ∇T, which feeds only the Marangoni stress (acting where n ≠ 0), is left at zero.
+    // Band particles take one sweep, corrected when ∇T is wanted. Particles beside a wetting
+    // wall learn that a wall was left out only from the sweep itself: the few that are redo
+    // it with the correction.
     let row = |i: usize, with_t: bool| -> (VecD<D>, VecD<D>) {
-        if with_t && !one_sided_at_wetting_walls {
-            // The colour alone tells the band (some neighbour's c̄ differs): band particles
-            // take one corrected sweep, not an uncorrected one first.
-            if ctx.nbrs.neighbors(i).iter().all(|&j| colour[j as usize] == colour[i]) {
-                return (VecD::<D>::zeros(), VecD::<D>::zeros());
-            }
-            let (n, gt, _) = sweep(i, true, false);
-            return if n != VecD::<D>::zeros() { (n, gt) } else { (n, VecD::<D>::zeros()) };
+        if !one_sided_at_wetting_walls && ctx.nbrs.neighbors(i).iter().all(|&j| colour[j as usize] == colour[i]) {
+            return (VecD::<D>::zeros(), VecD::<D>::zeros());
         }
-        let (n, gt, skipped) = sweep(i, false, false);
+        let first_with_t = with_t && !one_sided_at_wetting_walls;
+        let (n, gt, skipped) = sweep(i, first_with_t, false);
         let band = with_t && n != VecD::<D>::zeros();
-        if skipped || band {
+        if skipped || (band && !first_with_t) {
             let (n, gt, _) = sweep(i, band, skipped);
             return (n, gt);
         }
-        (n, gt)
+        (n, if band { gt } else { VecD::<D>::zeros() })
     };
     match grad_t {
         Some(gt) => normal.par_iter_mut().zip(gt.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (ni, gi))| {
