@@ -80,6 +80,19 @@ def test_a_drop_under_five_particles_per_radius_is_named():
     assert _disk_scene(4.0, interface=False).resolution_warnings() == []  # no curvature to resolve
 
 
+def test_a_box_drop_is_checked_by_its_equivalent_radius_and_a_layer_is_not():
+    def scene(lo, hi):
+        sc = _disk_scene(6.0)
+        sc.regions[1].shape = mg.Box(lo, hi)
+        return sc
+
+    dx = 0.02
+    (msg,) = scene((0.4, 0.4), (0.4 + 8 * dx, 0.4 + 8 * dx)).resolution_warnings()  # R_eq = 8 / sqrt(pi) dx
+    assert "Box of fluid 'drop'" in msg and "equivalent radius (of the same area) = 4.51 dx" in msg, msg
+    assert scene((0.4, 0.4), (0.4 + 9 * dx, 0.4 + 9 * dx)).resolution_warnings() == []  # 5.08 dx
+    assert scene((0.0, 0.4), (1.0, 0.4 + 2 * dx)).resolution_warnings() == []  # a flat layer: nothing to curve
+
+
 def test_build_warns_for_an_under_resolved_drop(core):
     with pytest.warns(mg.ResolutionWarning, match="regions\\[1\\]"):
         _disk_scene(3.0).build()

@@ -225,6 +225,57 @@ def test_cli_plot(tmp_path, capsys):
     assert main(["plot", str(tmp_path / "missing.h5")]) == 2
 
 
+def _rows():
+    row = {"case": "static-droplet", "variant": "ratio1", "particles": 1600, "steps": 8000}
+    return [dict(row, resolution=10, wall_s=20.0, error=0.02), dict(row, resolution=20, wall_s=100.0, error=0.01),
+            dict(row, resolution=15, wall_s=50.0, error=0.012),
+            {"case": "two-slab", "variant": "k4", "resolution": 10, "particles": 128, "steps": 600, "wall_s": 0.1, "error": 0.0},
+            {"case": "stability-edge", "variant": "ratio1", "resolution": 12, "particles": None, "steps": None,
+             "wall_s": 3.0, "error": None, "failed": "InstabilityError: ..."}]
+
+
+def test_accuracy_cost_chart_has_one_line_per_case_ordered_by_resolution():
+    import matplotlib.pyplot as plt
+
+    from marangoni.post.accuracy import ERROR_FLOOR, plot_accuracy_cost
+
+    fig, ax = plt.subplots()
+    plot_accuracy_cost(_rows(), ax)
+    lines = {ln.get_label(): ln for ln in ax.lines}
+    assert sorted(lines) == ["static-droplet ratio1", "two-slab k4"]
+    x, y = lines["static-droplet ratio1"].get_data()
+    assert list(x) == [20.0, 50.0, 100.0] and list(y) == pytest.approx([2.0, 1.2, 1.0])  # by resolution, in %
+    assert list(lines["two-slab k4"].get_data()[1]) == [ERROR_FLOOR * 100]  # an exact result on the log axis
+    assert "1 row(s) without an error or cost not shown" in " ".join(t.get_text() for t in ax.texts)
+    plot_accuracy_cost(_rows(), ax2 := plt.subplots()[1], cost="particle_steps")
+    assert list(ax2.lines[0].get_data()[0]) == [1600 * 8000] * 3
+    with pytest.raises(ValueError, match="cost = 'cpu'"):
+        plot_accuracy_cost(_rows(), cost="cpu")
+    with pytest.raises(ValueError, match="nothing to chart"):
+        plot_accuracy_cost(_rows()[-1:])
+    rows = _rows()
+    rows[0]["error_u"] = 0.3  # another column: only the rows that have it
+    ax3 = plot_accuracy_cost(rows, plt.subplots()[1], error="error_u")
+    assert [ln.get_label() for ln in ax3.lines] == ["static-droplet ratio1"] and ax3.get_ylabel() == "error_u [%]"
+    assert list(ax3.lines[0].get_data()[1]) == pytest.approx([30.0])
+    plt.close("all")
+
+
+def test_cli_plot_of_validation_rows(tmp_path):
+    from marangoni.__main__ import main
+
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    a.write_text(json.dumps(_rows()[:3]))
+    b.write_text(json.dumps(_rows()[3:]))
+    assert main(["plot", str(a), str(b), "--out", str(tmp_path / "figs")]) == 0
+    png = tmp_path / "figs" / "a_accuracy.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"error": 1}))
+    assert main(["plot", str(bad)]) == 2
+    assert main(["plot", str(a), str(tmp_path / "run.h5")]) == 2  # a run file is plotted alone
+
+
 @pytest.mark.parametrize("dim", [2, 3])
 def test_xdmf_opens_in_vtk_reader(tmp_path, dim):
     """ParaView's "Xdmf Reader" is VTK's vtkXdmfReader; run when the vtk wheel is installed."""

@@ -19,6 +19,16 @@ def test_two_slab_interface_temperature(variant):
     assert row["max_speed"] < 1e-12, row
 
 
+def test_two_slab_at_an_odd_resolution_uses_the_lattice_interface():
+    # 9 rows across: the phase boundary falls half a spacing off H/2 and the slabs are 4 and 5
+    # rows thick; the exact series-resistance value follows (2.3 % off if H/2 were assumed)
+    row = run_two_slab(resolution=9, variant="k4")
+    assert row["T_exact"] != pytest.approx(302.0), row
+    assert row["error"] < 0.005, row
+    with pytest.raises(ValueError, match=r"resolution = 5 .*line fit needs 2 \(resolution >= 6\)"):
+        run_two_slab(resolution=5, variant="k4")
+
+
 def test_adiabatic_box_conserves_thermal_energy():
     row = run_wall_conduction(resolution=20, variant="adiabatic")
     assert row["error"] < 1e-3, row  # issue: sum m c_p T constant to 0.1 %

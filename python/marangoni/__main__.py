@@ -90,8 +90,20 @@ def _plot_quietly(plot_outputs, h5: Path) -> list[Path]:
 def _cmd_plot(args: argparse.Namespace) -> int:
     from .post.plot import plot_outputs
 
+    paths = [Path(p) for p in args.path]
     try:
-        written = plot_outputs(args.path, field=args.field, out_dir=args.out)
+        if all(p.suffix == ".json" for p in paths):
+            from .post.accuracy import load_rows, save_accuracy_cost
+
+            target = Path(args.out) if args.out is not None else paths[0].parent
+            target.mkdir(parents=True, exist_ok=True)
+            written = [save_accuracy_cost(load_rows(paths), target / f"{paths[0].stem}_accuracy.png", cost=args.cost,
+                                          error=args.error)]
+        elif len(paths) != 1:
+            raise ValueError(f"{len(paths)} paths given: plot takes one run (a directory or .h5 file), "
+                             "or one or more validation .json files")
+        else:
+            written = plot_outputs(paths[0], field=args.field, out_dir=args.out)
     except (FileNotFoundError, ValueError, OSError) as exc:
         print(f"marangoni plot: {exc}", file=sys.stderr)
         return 2
@@ -134,8 +146,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("cases", help="list the built-in cases")
     p.set_defaults(func=_cmd_cases)
 
-    p = sub.add_parser("plot", help="PNG of the last frame and of the diagnostics")
-    p.add_argument("path", help="a run directory or .h5 file")
+    p = sub.add_parser("plot", help="PNG of the last frame and of the diagnostics, or of validation errors against cost")
+    p.add_argument("path", nargs="+",
+                   help="a run directory or .h5 file; or one or more `marangoni validate --json` files "
+                        "(chart of error against cost, FIRST_accuracy.png)")
+    p.add_argument("--cost", choices=("wall_s", "particle_steps"), default="wall_s",
+                   help="cost axis of the validation chart (default: wall_s)")
+    p.add_argument("--error", default="error",
+                   help="error column of the validation chart (default: error; e.g. error_u of pendse-esmaeeli)")
     p.add_argument("--field", default=None, help="colour by this field (default: phase for two or more fluids, else speed)")
     p.add_argument("--out", help="directory for the PNGs (default: next to the run file)")
     p.set_defaults(func=_cmd_plot)

@@ -76,7 +76,8 @@ SOUND_SPEED_FACTOR = 10.0
 #: 1 % target, and in the static-drop validation a softer fluid also disorders the
 #: particles near the interface (curvature 5-15 % high at R = 20 dx, docs/validation.md).
 CAPILLARY_SOUND_SPEED_FACTOR = 15.0
-#: Fewest particles per radius of a drop (Disk or Cap region of a fluid with an interface)
+#: Fewest particles per radius of a drop (Disk or Cap region of a fluid with an interface, or a
+#: closed Box drop by the radius of its area or volume)
 #: before :class:`ResolutionWarning`: the static drop's Laplace error (Hu & Adams, ratio 1) is
 #: 37 / 24 / 3.0 / 3.2 / 1.4 % at R = 3 / 4 / 5 / 6 / 8 dx, so the curvature of eq 16 holds
 #: from 5 dx.
@@ -1439,20 +1440,34 @@ class Scene:
 
     def resolution_warnings(self) -> list[str]:
         """Why the scene is under-resolved, one message per drop: every Disk or Cap region of
-        a fluid that has an interface needs at least :data:`MIN_RADIUS_DX` particles per radius.
+        a fluid that has an interface needs at least :data:`MIN_RADIUS_DX` particles per radius,
+        and so does a Box drop (one inside the fluid box on every axis, not a layer) by the
+        radius of the circle or sphere of its area or volume, the shape it relaxes to.
         Empty when it is resolved; :meth:`build` warns with each (:class:`ResolutionWarning`)."""
         in_interface = {name for i in self.interfaces for name in i.fluids}
         out = []
         for k, r in enumerate(self.regions):
-            if r.fluid not in in_interface or not isinstance(r.shape, (Disk, Cap)):
+            if r.fluid not in in_interface:
                 continue
-            per = float(r.shape.radius) / self.dx
+            if isinstance(r.shape, (Disk, Cap)):
+                radius, what = float(r.shape.radius), "radius"
+            elif isinstance(r.shape, Box):
+                lo, hi = (np.asarray(b, float) for b in r.shape.bounds())
+                tol = 1e-9 * float(np.max(self.domain_max - self.domain_min))
+                if np.any(lo <= self.domain_min + tol) or np.any(hi >= self.domain_max - tol):
+                    continue  # reaches a side of the fluid box: the ambient or a layer, no closed drop
+                size = float(np.prod(hi - lo))
+                radius = math.sqrt(size / math.pi) if self.dim == 2 else (3.0 * size / (4.0 * math.pi)) ** (1.0 / 3.0)
+                what = "equivalent radius (of the same " + ("area" if self.dim == 2 else "volume") + ")"
+            else:
+                continue
+            per = radius / self.dx
             if per < MIN_RADIUS_DX:
                 kind = type(r.shape).__name__
                 out.append(
-                    f"regions[{k}] ({kind} of fluid '{r.fluid}'): radius = {per:.3g} dx, below {MIN_RADIUS_DX:g} "
+                    f"regions[{k}] ({kind} of fluid '{r.fluid}'): {what} = {per:.3g} dx, below {MIN_RADIUS_DX:g} "
                     f"particles per radius: the interface curvature is not resolved (static-drop Laplace error "
-                    f"24 % at 4 dx, 3 % at 5 dx); use dx <= {float(r.shape.radius) / MIN_RADIUS_DX:.3g} m"
+                    f"24 % at 4 dx, 3 % at 5 dx); use dx <= {radius / MIN_RADIUS_DX:.3g} m"
                 )
         return out
 

@@ -973,12 +973,14 @@ def main(argv: list[str] | None = None) -> int:
                          "optionally /eulerian or /shifting (pendse-esmaeeli); box6, box10, optionally /gauge "
                          "(drop-migration); box8, box12, optionally /gauge (ma-bothe); default: each validation's own list")
     ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--plot", metavar="PNG", help="also write a chart of the rows' error against wall time")
     args = ap.parse_args(argv)
     names = args.names or list(VALIDATIONS)
     for n in names:
         if n not in VALIDATIONS:
             ap.error(f"unknown validation {n!r}; known: {', '.join(VALIDATIONS)}")
     rows = []
+    bad_input = False
     for n in names:
         fn, default_res, _ = VALIDATIONS[n]
         variants = [args.variant] if args.variant else list(DEFAULT_VARIANTS.get(n, ("fixed",)))
@@ -993,6 +995,11 @@ def main(argv: list[str] | None = None) -> int:
                 except InstabilityError as exc:  # a failed validation is a row, not a crash
                     out = {"case": n, "variant": variant or "", "resolution": res, "particles": None, "steps": None,
                            "wall_s": time.perf_counter() - t0, "error": None, "failed": f"InstabilityError: {exc}"}
+                except ValueError as exc:  # bad input (a resolution too coarse for the case): a row, exit 2
+                    print(f"marangoni validate: {exc}", file=sys.stderr)
+                    bad_input = True
+                    out = {"case": n, "variant": variant or "", "resolution": res, "particles": None, "steps": None,
+                           "wall_s": time.perf_counter() - t0, "error": None, "failed": f"ValueError: {exc}"}
                 for row in out if isinstance(out, list) else [out]:
                     rows.append(row)
                     if not args.json:
@@ -1005,7 +1012,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         json.dump(rows, sys.stdout, indent=1, default=float)
         print()
-    return 0
+    if args.plot:
+        from .post.accuracy import save_accuracy_cost
+
+        try:
+            save_accuracy_cost(rows, args.plot)
+        except (ValueError, OSError) as exc:
+            print(f"marangoni validate: --plot {args.plot}: {exc}", file=sys.stderr)
+            return 2
+        print(f"wrote {args.plot}", file=sys.stderr)
+    return 2 if bad_input else 0
 
 
 if __name__ == "__main__":

@@ -98,10 +98,12 @@ def _fit_at(y: np.ndarray, T: np.ndarray, y0: float) -> float:
 def run_two_slab(resolution: int = 20, variant: str = "k4", threads: int = 0) -> dict[str, Any]:
     """Two slabs of equal thickness H/2 between walls at T_hot (bottom, k1) and T_cold (top,
     k2 = r k1); r = 4 ("k4") or 1/4 ("k0.25"), the harmonic-mean conduction of Cleary &
-    Monaghan.  Interface temperature T_i = (k1 T_hot + k2 T_cold)/(k1 + k2) (series
-    resistances, equal thicknesses).  Measured T_i: each slab's particle temperatures fitted
-    by a line (the layer next to the interface excluded) and extrapolated to y = H/2; the mean
-    of the two.  ``error`` = |T_i - exact| / (T_hot - T_cold)."""
+    Monaghan.  Interface temperature T_i = (k1 T_hot / a + k2 T_cold / b)/(k1 / a + k2 / b)
+    (series resistances; a = b = H/2 at an even resolution, the lattice's interface height
+    y_i = a otherwise).  Measured T_i: each slab's particle temperatures fitted by a line (the
+    layer next to the interface excluded) and extrapolated to y_i; the mean of the two.
+    ``error`` = |T_i - exact| / (T_hot - T_cold); resolutions below 6 leave too few rows for
+    the fit and raise ValueError."""
     ratio = {"k4": 4.0, "k0.25": 0.25}[variant]
     p = CONDUCTION
     k1, cp1 = p["conductivity"], p["heat_capacity"]
@@ -115,11 +117,20 @@ def run_two_slab(resolution: int = 20, variant: str = "k4", threads: int = 0) ->
     fluid = core.kind == 0
     y, T, ph = core.position[fluid, 1], core.temperature[fluid], core.phase[fluid]
     H, dx = g["H"], g["dx"]
-    lo = (ph == 0) & (y < 0.5 * H - dx)
-    hi = (ph == 1) & (y > 0.5 * H + dx)
-    t_lo, t_hi = _fit_at(y[lo], T[lo], 0.5 * H), _fit_at(y[hi], T[hi], 0.5 * H)
+    # the material interface lies between the last lower and the first upper particle row: at
+    # H/2 for an even resolution, half a spacing off it for an odd one
+    yi = 0.5 * (float(np.max(y[ph == 0])) + float(np.min(y[ph == 1])))
+    lo = (ph == 0) & (y < yi - dx)
+    hi = (ph == 1) & (y > yi + dx)
+    for name, sel in (("lower", lo), ("upper", hi)):
+        rows = len(np.unique(np.round(y[sel] / dx)))
+        if rows < 2:  # one row: the line fit is singular (a resolution of 5 gave T_i off by 27 dT)
+            raise ValueError(f"two-slab: resolution = {resolution} leaves {rows} particle row(s) of the {name} slab "
+                             "outside the interface layer; the line fit needs 2 (resolution >= 6)")
+    t_lo, t_hi = _fit_at(y[lo], T[lo], yi), _fit_at(y[hi], T[hi], yi)
     Ti = 0.5 * (t_lo + t_hi)
-    exact = (k1 * p["T_hot"] + k2 * p["T_cold"]) / (k1 + k2)
+    a, b = yi, H - yi  # series resistances a/k1 and b/k2
+    exact = (k1 / a * p["T_hot"] + k2 / b * p["T_cold"]) / (k1 / a + k2 / b)
     dT = p["T_hot"] - p["T_cold"]
     return {"case": "two-slab", "variant": variant, "resolution": resolution, "particles": int(core.n_particles),
             "steps": steps, "wall_s": wall_s, "error": abs(Ti - exact) / dT, "T_interface": Ti, "T_exact": exact,
