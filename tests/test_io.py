@@ -258,6 +258,10 @@ def test_accuracy_cost_chart_has_one_line_per_case_ordered_by_resolution():
     ax3 = plot_accuracy_cost(rows, plt.subplots()[1], error="error_u")
     assert [ln.get_label() for ln in ax3.lines] == ["static-droplet ratio1"] and ax3.get_ylabel() == "error_u [%]"
     assert list(ax3.lines[0].get_data()[1]) == pytest.approx([30.0])
+    ax4 = plot_accuracy_cost(rows, plt.subplots()[1], error=["error", "error_u"])  # a line per column a row has
+    labels = [ln.get_label() for ln in ax4.lines]
+    assert labels == ["static-droplet ratio1", "static-droplet ratio1 (error_u)", "two-slab k4"], labels
+    assert list(ax4.lines[1].get_data()[1]) == pytest.approx([30.0])
     plt.close("all")
 
 
@@ -274,6 +278,8 @@ def test_cli_plot_of_validation_rows(tmp_path):
     bad.write_text(json.dumps({"error": 1}))
     assert main(["plot", str(bad)]) == 2
     assert main(["plot", str(a), str(tmp_path / "run.h5")]) == 2  # a run file is plotted alone
+    assert main(["plot", str(b), "--error", "error", "error_u", "--out", str(tmp_path / "figs")]) == 0
+    assert (tmp_path / "figs" / "b_accuracy.png").exists()
 
 
 @pytest.mark.parametrize("dim", [2, 3])

@@ -98,7 +98,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
             target = Path(args.out) if args.out is not None else paths[0].parent
             target.mkdir(parents=True, exist_ok=True)
             written = [save_accuracy_cost(load_rows(paths), target / f"{paths[0].stem}_accuracy.png", cost=args.cost,
-                                          error=args.error)]
+                                          error=args.error, title=args.title)]
         elif len(paths) != 1:
             raise ValueError(f"{len(paths)} paths given: plot takes one run (a directory or .h5 file), "
                              "or one or more validation .json files")
@@ -152,8 +152,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "(chart of error against cost, FIRST_accuracy.png)")
     p.add_argument("--cost", choices=("wall_s", "particle_steps"), default="wall_s",
                    help="cost axis of the validation chart (default: wall_s)")
-    p.add_argument("--error", default="error",
-                   help="error column of the validation chart (default: error; e.g. error_u of pendse-esmaeeli)")
+    p.add_argument("--error", nargs="+", default=["error"],
+                   help="error column(s) of the validation chart, a line per column a row has "
+                        "(default: error; e.g. --error error error_u adds pendse-esmaeeli's |u| error)")
+    p.add_argument("--title", default=None, help="title of the validation chart (default: error against cost)")
     p.add_argument("--field", default=None, help="colour by this field (default: phase for two or more fluids, else speed)")
     p.add_argument("--out", help="directory for the PNGs (default: next to the run file)")
     p.set_defaults(func=_cmd_plot)

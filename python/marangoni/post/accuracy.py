@@ -18,6 +18,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 
 __all__ = ["COSTS", "load_rows", "plot_accuracy_cost", "save_accuracy_cost"]
 
@@ -55,25 +56,35 @@ def _cost(row: dict[str, Any], cost: str) -> float | None:
 
 
 def plot_accuracy_cost(rows: Iterable[dict[str, Any]], ax: Any = None, cost: str = "wall_s", title: str | None = None,
-                       error: str = "error") -> Any:
-    """Log-log chart of the column ``error`` (in %; another column such as the two-layer
-    channel's ``error_u`` may be named) against ``cost`` (:data:`COSTS`), one line per
-    (case, variant) ordered by resolution, each point labelled with its resolution.  Rows
-    without a finite error or cost (failed runs, stability-edge rows) are left out and
+                       error: str | Sequence[str] = "error") -> Any:
+    """Log-log chart of the column ``error`` (in %) against ``cost`` (:data:`COSTS`), one
+    line per (case, variant) ordered by resolution, each point labelled with its resolution.
+    ``error`` may name several columns (e.g. ``("error", "error_u")``: the two-layer
+    channel's headline error is that of T, its open one that of |u|); each row then gives a
+    line per column it has, labelled with the column beyond the first.  Rows with none of
+    them finite, or without a cost (failed runs, stability-edge rows), are left out and
     counted in the caption.  Returns the axes."""
     if cost not in COSTS:
         raise ValueError(f"cost = {cost!r}: must be one of {', '.join(COSTS)}")
+    columns = [error] if isinstance(error, str) else list(error)
+    if not columns:
+        raise ValueError("error = []: name at least one error column")
     groups: dict[tuple[str, str], list[tuple[float, float, Any]]] = {}
     skipped = 0
     for row in rows:
-        err, c = row.get(error), _cost(row, cost)
-        if err is None or c is None or not math.isfinite(float(err)):
-            skipped += 1
-            continue
-        key = (str(row.get("case", "")), str(row.get("variant", "")))
-        groups.setdefault(key, []).append((c, max(float(err), ERROR_FLOOR) * 100.0, row.get("resolution")))
+        c = _cost(row, cost)
+        found = False
+        for k, col in enumerate(columns):
+            err = row.get(col)
+            if c is None or not isinstance(err, (int, float)) or not math.isfinite(float(err)):
+                continue
+            found = True
+            variant = str(row.get("variant", "")) + ("" if k == 0 else f" ({col})")
+            key = (str(row.get("case", "")), variant.strip())
+            groups.setdefault(key, []).append((c, max(float(err), ERROR_FLOOR) * 100.0, row.get("resolution")))
+        skipped += not found
     if not groups:
-        raise ValueError(f"no row has both a finite {error!r} and a cost "
+        raise ValueError(f"no row has both a finite {' or '.join(map(repr, columns))} and a cost "
                          f"({'wall_s' if cost == 'wall_s' else 'particles and steps'}): nothing to chart")
     if ax is None:
         _, ax = plt.subplots(figsize=(8, 5.5))
@@ -86,11 +97,15 @@ def plot_accuracy_cost(rows: Iterable[dict[str, Any]], ax: Any = None, cost: str
                 ax.annotate(str(res), (x, y), textcoords="offset points", xytext=(4, 3), fontsize=7, color=line.get_color())
     ax.set_xscale("log")
     ax.set_yscale("log")
+    for axis in (ax.xaxis, ax.yaxis):  # plain numbers at 1, 2, 5 of each decade: the minor labels would overlap
+        axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+        axis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+        axis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(COSTS[cost])
-    ax.set_ylabel("error [%]" if error == "error" else f"{error} [%]")
+    ax.set_ylabel("error [%]" if columns == ["error"] else f"{', '.join(columns)} [%]")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, frameon=False)
-    caption = "labels: resolution (particles across)"
+    caption = "labels: resolution (particles across the validation's length; per radius for drops)"
     if skipped:
         caption += f"; {skipped} row(s) without an error or cost not shown"
     ax.set_title(title or "error against cost", fontsize=10)
@@ -99,7 +114,7 @@ def plot_accuracy_cost(rows: Iterable[dict[str, Any]], ax: Any = None, cost: str
 
 
 def save_accuracy_cost(rows: Iterable[dict[str, Any]], path: str | os.PathLike, cost: str = "wall_s", title: str | None = None,
-                       error: str = "error") -> Path:
+                       error: str | Sequence[str] = "error") -> Path:
     """Write the chart of :func:`plot_accuracy_cost` as a PNG."""
     fig, ax = plt.subplots(figsize=(9, 5.5))
     try:
