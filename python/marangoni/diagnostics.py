@@ -43,7 +43,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .scene import _err, _positive  # the project's one error format
+from .scene import _err, _positive, equivalent_radius  # the project's one error format
 
 __all__ = [
     "FlatWall",
@@ -341,7 +341,7 @@ class _Labelled:
             vol = np.bincount(L, minlength=k) * dx**dim
         else:
             vol = np.full(k, np.nan)
-        rad = np.sqrt(vol / math.pi) if dim == 2 else np.cbrt(3.0 * vol / (4.0 * math.pi))
+        rad = equivalent_radius(vol, dim)
         counts = np.bincount(L, minlength=k)
         bounds = np.append(starts, len(members))
         return [

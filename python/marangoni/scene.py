@@ -83,6 +83,11 @@ CAPILLARY_SOUND_SPEED_FACTOR = 15.0
 #: from 5 dx.
 MIN_RADIUS_DX = 5.0
 
+
+def equivalent_radius(size: Any, dim: int) -> Any:
+    """Radius of the circle (2D) or sphere (3D) of area or volume ``size`` (scalar or array)."""
+    return np.sqrt(size / math.pi) if dim == 2 else np.cbrt(3.0 * size / (4.0 * math.pi))
+
 Vector = Sequence[float]
 VelocityLike = Union[None, Vector, Callable[[np.ndarray], np.ndarray]]
 ScalarLike = Union[None, float, Callable[[np.ndarray], np.ndarray]]
@@ -1456,8 +1461,7 @@ class Scene:
                 tol = 1e-9 * float(np.max(self.domain_max - self.domain_min))
                 if np.any(lo <= self.domain_min + tol) or np.any(hi >= self.domain_max - tol):
                     continue  # reaches a side of the fluid box: the ambient or a layer, no closed drop
-                size = float(np.prod(hi - lo))
-                radius = math.sqrt(size / math.pi) if self.dim == 2 else (3.0 * size / (4.0 * math.pi)) ** (1.0 / 3.0)
+                radius = float(equivalent_radius(np.prod(hi - lo), self.dim))
                 what = "equivalent radius (of the same " + ("area" if self.dim == 2 else "volume") + ")"
             else:
                 continue

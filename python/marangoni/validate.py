@@ -992,14 +992,13 @@ def main(argv: list[str] | None = None) -> int:
                 t0 = time.perf_counter()
                 try:
                     out = fn(**kw)
-                except InstabilityError as exc:  # a failed validation is a row, not a crash
+                except (InstabilityError, ValueError) as exc:  # a failed run is a row, not a crash
+                    if isinstance(exc, ValueError):  # bad input (a resolution too coarse for the case): exit 2
+                        print(f"marangoni validate: {exc}", file=sys.stderr)
+                        bad_input = True
                     out = {"case": n, "variant": variant or "", "resolution": res, "particles": None, "steps": None,
-                           "wall_s": time.perf_counter() - t0, "error": None, "failed": f"InstabilityError: {exc}"}
-                except ValueError as exc:  # bad input (a resolution too coarse for the case): a row, exit 2
-                    print(f"marangoni validate: {exc}", file=sys.stderr)
-                    bad_input = True
-                    out = {"case": n, "variant": variant or "", "resolution": res, "particles": None, "steps": None,
-                           "wall_s": time.perf_counter() - t0, "error": None, "failed": f"ValueError: {exc}"}
+                           "wall_s": time.perf_counter() - t0, "error": None,
+                           "failed": f"{type(exc).__name__}: {exc}"}
                 for row in out if isinstance(out, list) else [out]:
                     rows.append(row)
                     if not args.json:

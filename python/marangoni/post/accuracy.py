@@ -74,9 +74,9 @@ def plot_accuracy_cost(rows: Iterable[dict[str, Any]], ax: Any = None, cost: str
     for row in rows:
         c = _cost(row, cost)
         found = False
-        for k, col in enumerate(columns):
+        for k, col in enumerate(columns if c is not None else ()):
             err = row.get(col)
-            if c is None or not isinstance(err, (int, float)) or not math.isfinite(float(err)):
+            if not isinstance(err, (int, float)) or not math.isfinite(float(err)):
                 continue
             found = True
             variant = str(row.get("variant", "")) + ("" if k == 0 else f" ({col})")
