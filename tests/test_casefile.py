@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import marangoni as mg
-from marangoni.casefile import CaseError, load_case_text
+from marangoni.casefile import CaseError, load_case_text, scene_to_toml
 from marangoni.cases import case_dir, list_cases, resolve_case
 
 BASE = textwrap.dedent(
@@ -90,6 +90,19 @@ def test_laplace_gauge_key_reaches_the_scene_and_the_config():
     assert load_case_text(BASE, "b.toml")[0].laplace_gauge is False
     with pytest.raises(CaseError, match="laplace_gauge"):
         load_case_text(replace_line(text, "laplace_gauge", "laplace_gauge = 1"), "c.toml")
+
+
+def test_viscous_transpose_key_reaches_the_config_and_round_trips():
+    text, _ = insert_after(BASE, "velocity_scale = 1.0", "viscous_transpose = true")
+    scene, _ = load_case_text(text, "v.toml")
+    assert scene.viscous_transpose is True
+    assert scene.arrays()[0]["viscous_transpose"] is True
+    assert load_case_text(scene_to_toml(scene), "w.toml")[0].viscous_transpose is True
+    assert "viscous_transpose" not in load_case_text(BASE, "b.toml")[0].arrays()[0]
+    with pytest.raises(CaseError, match="viscous_transpose"):
+        load_case_text(replace_line(text, "viscous_transpose", "viscous_transpose = 1"), "c.toml")
+    with pytest.raises(ValueError, match="viscous_transpose = 1.*True or False"):
+        mg.Scene(dim=2, dx=0.1, domain_min=[0, 0], domain_max=[1, 1], viscous_transpose=1)
 
 
 def test_shipped_cases_parse_and_are_small():

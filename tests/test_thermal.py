@@ -13,7 +13,7 @@ import pytest
 import marangoni as mg
 from marangoni import thermal as th
 from marangoni.casefile import CaseError, load_case_text, scene_to_toml
-from marangoni.validate_thermal import pendse_esmaeeli, ygb_2d_velocity
+from marangoni.validate_thermal import flat_interface_viscosity_ratio, pendse_esmaeeli, ygb_2d_velocity
 
 
 # ---- laws ------------------------------------------------------------------------------
@@ -315,6 +315,38 @@ def test_pendse_esmaeeli_satisfies_the_interface_conditions_for_unequal_layers()
     Ts = pendse_esmaeeli(x + 1e-6, np.zeros(7), **kw)[0]
     dsigma_dx = -0.1 * (Ts - T0p) / 1e-6
     assert np.allclose(2.0 * dup - 1.0 * dum, -dsigma_dx, rtol=1e-3, atol=1e-6)
+
+
+def _normal_stress(kw: dict, side: float) -> float:
+    """sigma_yy = -p + 2 mu dv/dy of the reference just above (side = 1) or below (-1) the
+    interface at x = 0, the pressure's cos mode from the x-momentum balance
+    p_x = mu (u_xx + u_yy) of the mode u = F(y) sin(w x): p = -(mu/w)(F'' - w^2 F) cos(w x)."""
+    L, w = kw["L"], math.pi / kw["L"]
+    mu = kw["mu1"] if side > 0 else kw["mu2"]
+    e = 1e-4 * L
+    y = side * (1e-9 * L + e * np.arange(4))
+    _, F, v, _ = pendse_esmaeeli(np.full(4, L / 2), y, **kw)  # sin = 1 at x = L/2
+    _, _, v0, _ = pendse_esmaeeli(np.zeros(4), y, **kw)  # cos = 1 at x = 0
+    d2 = (2 * F[0] - 5 * F[1] + 4 * F[2] - F[3]) / e**2  # one-sided, second order
+    p = -(mu / w) * (d2 - w * w * F[0])
+    dvdy = side * (-3 * v0[0] + 4 * v0[1] - v0[2]) / (2 * e)
+    return -p + 2 * mu * dvdy
+
+
+@pytest.mark.parametrize("b", [1.0, 1.5, 1.46667, 2.0])
+def test_the_flat_interface_viscosity_ratio_balances_the_normal_stress(b):
+    # at mu_top/mu_bottom = flat_interface_viscosity_ratio the flat-interface solution is exact
+    # at any Ca (no normal-stress jump for the interface to carry); at twice it, it is not
+    kw = dict(a=1.0, b=b, L=2.0, k1=0.5, k2=1.0, mu2=1.0, T_h=20.0, T_c=10.0, T_0=4.0, sigma_T=-0.1)
+    mur = flat_interface_viscosity_ratio(1.0, b, 2.0)
+    balanced = {**kw, "mu1": mur}
+    scale = abs(_normal_stress(balanced, -1.0))
+    assert scale > 0
+    assert abs(_normal_stress(balanced, 1.0) - _normal_stress(balanced, -1.0)) < 1e-5 * scale
+    off = {**kw, "mu1": 2 * mur}
+    assert abs(_normal_stress(off, 1.0) - _normal_stress(off, -1.0)) > 0.1 * abs(_normal_stress(off, -1.0))
+    if b == 1.0:
+        assert mur == pytest.approx(1.0)  # equal layers: equal viscosities
 
 
 def test_ygb_2d_limits():

@@ -8,6 +8,7 @@ pytest.importorskip("marangoni._core")
 
 import marangoni as mg  # noqa: E402
 from marangoni import thermal as th  # noqa: E402
+from marangoni.validate_thermal import flat_interface_viscosity_ratio  # noqa: E402
 from marangoni.validate_thermal import (  # noqa: E402
     run_drop_migration, run_ma_bothe, run_pendse_esmaeeli, run_two_slab, run_wall_conduction)
 
@@ -57,11 +58,27 @@ def test_pendse_esmaeeli_coarse_run_has_the_right_fields():
     assert row["error_Umax_at"]["1"] == pytest.approx(row["error_Umax"], rel=1e-12)
 
 
-def test_eulerian_pendse_esmaeeli_refuses_unequal_layers():
-    # held particles carry no kinematic condition at the interface; only symmetric layers
-    # keep v = 0 there (measured: |u| 75 % for 'unequal' held, docs/validation.md)
-    with pytest.raises(ValueError, match="symmetric layers"):
-        run_pendse_esmaeeli(resolution=6, variant="unequal/eulerian")
+def test_held_unequal_layers_keep_the_fluid_on_its_side():
+    # 'unequal': b = 1.5 a, k_top/k_bottom = 0.5 and mu_top/mu_bottom = 0.292, the ratio at which
+    # the flat interface balances the normal stress, so held particles are a valid model.
+    # The interface carries the normal viscous stress jump 2[mu] dv/dy only with the
+    # (grad v)^T grad mu term: without it the cos mode of v beside the interface was -0.10
+    # U_max off the exact field (fluid crossing the interface), with it 0.003.
+    row = run_pendse_esmaeeli(resolution=10, variant="unequal/eulerian")
+    assert row["b_over_a"] == 1.5 and row["mu_top_over_bottom"] == pytest.approx(0.2922, abs=1e-4), row
+    assert abs(row["interface_crossing"]) < 0.03, row
+    assert row["error"] < 0.01, row
+    # first order from the CSF band as for k1/eulerian (|u| 10.8 %, U_max 10.6 % at 10 across);
+    # measured 12.5 / 9.1 % here, 7.6 / 4.3 % at 20 across
+    assert row["error_u"] < 0.15 and row["error_Umax"] < 0.12, row
+
+
+def test_the_unequal_case_rounds_the_bottom_layer_and_keeps_the_balance():
+    # at an odd resolution 1.5 a is not a whole number of spacings: b is rounded and the
+    # viscosity ratio follows the rounded layers, so the reference stays exact
+    row = run_pendse_esmaeeli(resolution=5, variant="unequal/eulerian", t_end=0.01)
+    assert row["b_over_a"] == pytest.approx(8 / 5), row  # 7.5 -> 8 spacings
+    assert row["mu_top_over_bottom"] == pytest.approx(flat_interface_viscosity_ratio(1.0, 1.6, 2.0)), row
 
 
 def test_drop_migration_sign_switch_and_force_balance():
@@ -121,7 +138,7 @@ def test_simulation_prints_and_stores_dimensionless_groups(tmp_path, capsys):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="open (issue 4): the Lagrangian |u| and U_max errors are 22-37 % at 20 across "
-                   "and grow with the run length (docs/validation.md)")
+                   "(k1, k0.2; 'unequal' far more) and grow with the run length (docs/validation.md)")
 @pytest.mark.parametrize("variant", ["k1", "k0.2", "unequal"])
 def test_pendse_esmaeeli_issue_tolerances(variant):
     row = run_pendse_esmaeeli(resolution=20, variant=variant)
@@ -153,6 +170,16 @@ def test_marangoni_operators_fixed_particles_issue_tolerance():
     # first order: U_max error 10.6 / 5.3 / 3.3 / 2.3 % at 10 / 20 / 30 / 40 across, |u| 10.8 /
     # 3.9 / 2.2 / 1.6 %, T 0.07 / 0.03 / 0.02 / 0.01 % (k1; k0.2 at 40: U_max 3.6 %); about 9 min
     row = run_pendse_esmaeeli(resolution=40, variant="k1/eulerian")
+    assert row["error"] < 0.01 and row["error_u"] < 0.05 and row["error_Umax"] < 0.03, row
+
+
+@pytest.mark.slow
+def test_held_unequal_layers_issue_tolerance():
+    # measured T 0.071 / 0.030 / 0.019 / 0.013 %, |u| 12.5 / 7.6 / 5.5 / 4.4 %, U_max 9.1 / 4.3 /
+    # 2.5 / 1.6 % at 10 / 20 / 30 / 40 across (b = 1.5 a, mu ratio 0.292), crossing 0.003 U_max
+    # at 10 across; about 55 min, 1 thread
+    row = run_pendse_esmaeeli(resolution=40, variant="unequal/eulerian")
+    assert abs(row["interface_crossing"]) < 0.03, row
     assert row["error"] < 0.01 and row["error_u"] < 0.05 and row["error_Umax"] < 0.03, row
 
 

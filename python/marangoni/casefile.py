@@ -26,6 +26,7 @@ A case file holds one scene and its run options, in SI units::
     csf_threshold = 1.0e-4   # CSF normal threshold xi = csf_threshold / h (paper eq 15)
     csf_balance = true       # remove the net surface force of a closed interface
     laplace_gauge = false    # carry the mean Laplace pressure as a pressure gauge (drops near rest)
+    viscous_transpose = false # add (grad v)^T grad mu: the normal viscous stress jump where mu jumps
     curvature_passes = 3     # across-band curvature sweeps before the CSF force (0 = eq 16 as
                              # printed; default 3 above density ratio 10, else 0)
     length_scale = 2.5e-4    # drop radius R [m] for the default sound speed with an interface
@@ -332,7 +333,7 @@ class _Reader:
 SIMULATION_KEYS = (
     "dim", "dx", "t_end", "output_every", "scheme", "h_factor", "kernel", "smoothing", "artificial_viscosity",
     "density_diffusion", "velocity_scale", "hydrostatic", "wall_layers", "wall_slip", "threads", "dt", "dt_override", "cfl", "max_wall_s",
-    "formulation", "csf_threshold", "csf_balance", "laplace_gauge", "curvature_passes", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
+    "formulation", "csf_threshold", "csf_balance", "laplace_gauge", "viscous_transpose", "curvature_passes", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
     *CASE_SIMULATION_KEYS,
 )
 DOMAIN_KEYS = ("min", "max", "periodic", "gravity")
@@ -440,6 +441,8 @@ def _parse(text: str, path: str) -> tuple[Scene, dict[str, Any]]:
         kw["csf_balance"] = rd.boolean(S, None, ["csf_balance"], sim["csf_balance"])
     if "laplace_gauge" in sim:
         kw["laplace_gauge"] = rd.boolean(S, None, ["laplace_gauge"], sim["laplace_gauge"])
+    if "viscous_transpose" in sim:
+        kw["viscous_transpose"] = rd.boolean(S, None, ["viscous_transpose"], sim["viscous_transpose"])
     if "curvature_passes" in sim:
         kw["curvature_passes"] = rd.number(S, None, ["curvature_passes"], sim["curvature_passes"], lo=0, hi=10, integer=True)
     if "wetting_model" in sim:
@@ -744,6 +747,8 @@ def scene_to_toml(scene: Scene, run_options: dict[str, Any] | None = None) -> st
         sim["csf_balance"] = False
     if d.get("laplace_gauge"):
         sim["laplace_gauge"] = True
+    if d.get("viscous_transpose"):
+        sim["viscous_transpose"] = True
     if d.get("curvature_passes") is not None:
         sim["curvature_passes"] = d["curvature_passes"]
     if any(w.get("contact_angle") for w in d["walls"]):

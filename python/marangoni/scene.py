@@ -462,6 +462,11 @@ class Scene:
         drop. It also removes the positive pressure that keeps the drop's particles ordered:
         long runs of a moving drop (Ma & Bothe) degrade with it. Ignored in scenes with
         wetting walls; walls are assumed to touch the more numerous phase.
+    viscous_transpose: add the (grad v)^T grad mu part of the viscous stress divergence
+        (False, default). The Laplacian viscous terms of both formulations leave it out; it
+        is what carries the normal viscous stress 2 mu dv_n/dn across an interface where mu
+        jumps, so a flat interface between fluids of unequal viscosity is balanced only with
+        it (docs/validation.md, two-layer channel). Zero, and skipped, where mu is uniform.
     curvature_passes: sweeps of the across-band curvature average before the CSF force (an
         integer in [0, 10]; 0 = eq 16's curvature as printed; ``None``, the default, is
         :data:`CURVATURE_PASSES` when an interface joins fluids whose density ratio exceeds
@@ -519,6 +524,7 @@ class Scene:
         csf_threshold: float = DEFAULT_CSF_THRESHOLD,
         csf_balance: bool = True,
         laplace_gauge: bool = False,
+        viscous_transpose: bool = False,
         curvature_passes: int | None = None,
         wetting_blend: float = 1.0,
         wetting_model: str = "adhesion",
@@ -601,6 +607,9 @@ class Scene:
         if not isinstance(laplace_gauge, (bool, np.bool_)):
             raise _err("laplace_gauge", laplace_gauge, "True or False")
         self.laplace_gauge = bool(laplace_gauge)
+        if not isinstance(viscous_transpose, (bool, np.bool_)):
+            raise _err("viscous_transpose", viscous_transpose, "True or False")
+        self.viscous_transpose = bool(viscous_transpose)
         if curvature_passes is not None and (isinstance(curvature_passes, bool) or not isinstance(curvature_passes, (int, np.integer))
                                              or not 0 <= curvature_passes <= 10):
             raise _err("curvature_passes", curvature_passes, "None or an integer in [0, 10]")
@@ -1273,6 +1282,8 @@ class Scene:
             config["advection"] = False
         if self.particle_shifting is not None:
             config["particle_shifting"] = dict(self.particle_shifting)
+        if self.viscous_transpose:
+            config["viscous_transpose"] = True
         if self.interfaces:
             index = {f.name: k for k, f in enumerate(fluids)}
             config["interfaces"] = [
@@ -1408,6 +1419,7 @@ class Scene:
             "csf_threshold": self.csf_threshold,
             "csf_balance": self.csf_balance,
             "laplace_gauge": self.laplace_gauge,
+            "viscous_transpose": self.viscous_transpose,
             "curvature_passes": self.curvature_passes,
             "wetting_blend": self.wetting_blend,
             "wetting_model": self.wetting_model,

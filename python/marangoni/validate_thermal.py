@@ -238,9 +238,29 @@ def pendse_esmaeeli(x: np.ndarray, y: np.ndarray, *, a: float, b: float, L: floa
     return T, u, v, U
 
 
+def flat_interface_viscosity_ratio(a: float, b: float, L: float) -> float:
+    """The ratio mu_top/mu_bottom at which the flat-interface solution of Pendse & Esmaeeli
+    (2010) also balances the normal stress, so that it is exact at any Ca, not only as Ca -> 0.
+
+    Per layer the Stokes stream function of the mode sin(pi x/L) gives, at the interface,
+    sigma_yy = -p + 2 mu dv/dy = 2 mu w U_max (w h)^2 / (sinh^2(w h) - (w h)^2) cos(w x),
+    w = pi/L, h the layer's thickness (both layers alike: the mirror image keeps p and dv/dy).
+    The jump vanishes when mu_top A^2/S_A = mu_bottom B^2/S_B, A = w a, B = w b. Otherwise
+    the interface must deform by O(Ca a) to carry the jump, which the reference ignores and
+    particles held in place cannot do (docs/validation.md)."""
+    A, B = math.pi * a / L, math.pi * b / L
+    Sa, Sb = math.sinh(A) ** 2 - A**2, math.sinh(B) ** 2 - B**2
+    return (B**2 / Sb) / (A**2 / Sa)
+
+
 #: variant -> (a/L, b/L, k_top/k_bottom, mu_top/mu_bottom).  "k1", "k0.2": the Liu et al.
-#: (2014) cases; "unequal": a thin, more viscous, less conducting top layer.
-PE_VARIANTS = {"k1": (0.5, 0.5, 1.0, 1.0), "k0.2": (0.5, 0.5, 0.2, 1.0), "unequal": (0.5, 1.0, 0.5, 2.0)}
+#: (2014) cases; "unequal": a top layer 2/3 as thick as the bottom one and half as
+#: conducting, whose viscosity (None: flat_interface_viscosity_ratio, 0.292 at b = 1.5 a)
+#: makes the flat interface carry no normal-stress jump, so that the flat-interface
+#: reference is exact at the run's Ca.  b is rounded to whole spacings (an odd resolution
+#: gives b = 22 dx for 1.5 a = 22.5) and the ratio taken for the rounded layers.
+PE_VARIANTS: dict[str, tuple[float, float, float, float | None]] = {
+    "k1": (0.5, 0.5, 1.0, 1.0), "k0.2": (0.5, 0.5, 0.2, 1.0), "unequal": (0.5, 0.75, 0.5, None)}
 #: SI parameters: a = 1 mm layers (for a = L/2), rho = 1000, mu_bottom = 1e-2 Pa s,
 #: Pr = 1 in the bottom layer, T_h = 20 + 273.15 K, T_c = T_ref = 10 + 273.15, T_0 = 4 K, and
 #: sigma_T such that Re = Ma = 0.1 at U_max for case k1; sigma_0 such that Ca ~ 5e-3.
@@ -259,28 +279,34 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
     relative L2 error of T - T_c); the row also holds ``error_u`` (relative L2 of |u|),
     ``error_Umax`` (interface velocity amplitude at t_end), ``error_Umax_mean`` (its mean over the
     last 30 % of the run), both errors at 0.7 / 0.8 / 0.9 / 1.0 t_end (``error_u_at``,
-    ``error_Umax_at``: the Lagrangian error grows with the run) and the dimensionless U_max
-    mu2/(T_0|sigma_T|)."""
+    ``error_Umax_at``: the Lagrangian error grows with the run), the dimensionless U_max
+    mu2/(T_0|sigma_T|) and ``interface_crossing``, the cos mode of v - v_exact beside the
+    interface in U_max (0 for a flow that keeps to its layers)."""
     base, _, flavour = variant.partition("/")
     if base not in PE_VARIANTS or flavour not in ("", "eulerian", "shifting"):
         raise ValueError(f"variant = {variant!r}: must be one of {', '.join(PE_VARIANTS)}, optionally with '/eulerian' or '/shifting'")
     # "/eulerian": particles held in place (Re = Ma = 0 exactly, flat interface), which
     # separates the discrete Marangoni/viscous operators from Lagrangian particle disorder.
     # Held particles carry no kinematic condition at the interface (fluid may cross it): the
-    # run is only right where v = 0 there by symmetry, i.e. equal layers and viscosities.
+    # run is only right where the flat interface balances the normal stress as well, which
+    # every variant's viscosity ratio ensures (flat_interface_viscosity_ratio).
     # "/shifting": Lagrangian with the interface-aware particle shifting (PE_SHIFTING).
     eulerian = flavour == "eulerian"
     extra: dict[str, Any] = {"formulation": "paper", "advection": False} if eulerian else {}
+    # the normal viscous stress jump of unequal viscosities (zero and skipped where mu is uniform)
+    extra["viscous_transpose"] = True
     if flavour == "shifting":
         extra["particle_shifting"] = PE_SHIFTING
-    af, bf, lam, mur = PE_VARIANTS[base]
-    if flavour == "eulerian" and (af != bf or mur != 1.0):
-        raise ValueError(f"variant = {variant!r}: '/eulerian' needs symmetric layers (k1, k0.2); with particles held "
-                         "nothing keeps the fluid from crossing the interface of unequal layers (docs/validation.md)")
+    af, bf, lam, mur_set = PE_VARIANTS[base]
     P = PE
     L = P["L"]
-    a, b = af * L, bf * L
+    a = af * L
     dx = a / resolution
+    nb = bf * L / dx
+    b = bf * L if abs(nb - round(nb)) < 1e-9 else round(nb) * dx
+    mur = flat_interface_viscosity_ratio(a, b, L) if mur_set is None else mur_set
+    # sigma_T scaled with a thinner top fluid so that Re (top layer) stays ~0.1 as in k1
+    sigma_T = P["sigma_T"] * min(1.0, mur)
     k2, mu2, rho = P["k2"], P["mu2"], P["rho"]
     cp2 = k2 * rho / mu2 / rho  # Pr = 1 below: alpha = nu
     cp2 = k2 / (rho * (mu2 / rho))
@@ -288,7 +314,7 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
     cp1 = cp2  # alpha_top = lam alpha_bottom
     alpha_max = max(k1, k2) / (rho * cp2)
     _, _, _, U = pendse_esmaeeli(np.zeros(1), np.zeros(1), a=a, b=b, L=L, k1=k1, k2=k2, mu1=mu1, mu2=mu2,
-                                 T_h=P["T_h"], T_c=P["T_c"], T_0=P["T_0"], sigma_T=P["sigma_T"])
+                                 T_h=P["T_h"], T_c=P["T_c"], T_0=P["T_0"], sigma_T=sigma_T)
     Tif = (lam * P["T_c"] * b + P["T_h"] * a) / (a + lam * b)  # mean interface temperature
     scene = Scene(dim=2, dx=dx, domain_min=[-L, 0.0], domain_max=[L, a + b], periodic=[True, False],
                   threads=threads, length_scale=a, **extra)
@@ -306,7 +332,7 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
     scene.add_region("top", Box([-L, b], [L, a + b]), temperature=t_init)
     scene.add_wall("bottom", thermal="fixed", temperature=Sinusoidal(P["T_h"], P["T_0"], 2 * L, axis=0))
     scene.add_wall("top", thermal="fixed", temperature=P["T_c"])
-    scene.add_interface(("bottom", "top"), P["sigma_0"], dtension_dT=P["sigma_T"], T_ref=Tif)
+    scene.add_interface(("bottom", "top"), P["sigma_0"], dtension_dT=sigma_T, T_ref=Tif)
     sim = _build(scene)
     core = sim.core
     t_stop = (PE_T_END if t_end is None else t_end) * (a + b) ** 2 / alpha_max
@@ -315,7 +341,7 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
     def state() -> tuple[np.ndarray, ...]:
         x, y = core.position[fluid, 0], core.position[fluid, 1] - b
         Tex, uex, vex, _ = pendse_esmaeeli(x, y, a=a, b=b, L=L, k1=k1, k2=k2, mu1=mu1, mu2=mu2, T_h=P["T_h"],
-                                           T_c=P["T_c"], T_0=P["T_0"], sigma_T=P["sigma_T"])
+                                           T_c=P["T_c"], T_0=P["T_0"], sigma_T=sigma_T)
         return x, y, core.temperature[fluid], core.velocity[fluid], Tex, uex, vex
 
     def amplitude(x: np.ndarray, y: np.ndarray, vel: np.ndarray, uex: np.ndarray) -> float:
@@ -346,6 +372,11 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
     err_u = float(np.linalg.norm(speed - speed_ex) / np.linalg.norm(speed_ex))
     U_sim = samples[-1]
     U_mean = float(np.mean(samples))
+    # flow through the interface: the cos(pi x/L) mode of v - v_exact in the two rows beside
+    # it, in U_max (a held interface that should deform lets fluid cross, docs/validation.md)
+    rows = np.abs(y) < 0.75 * dx
+    cosx = np.cos(math.pi * x[rows] / L)
+    crossing = float(np.dot(vel[rows, 1] - vex[rows], cosx) / np.dot(cosx, cosx)) / U
     diag = core.diagnostics()
     return {"case": "pendse-esmaeeli", "variant": variant, "resolution": resolution, "particles": int(core.n_particles),
             "steps": steps, "wall_s": wall_s, "error": err_T, "error_T_liu": err_T_liu, "error_u": err_u,
@@ -353,8 +384,9 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
             "error_Umax_mean": abs(U_mean - U) / abs(U), "U_max_mean": U_mean,
             "error_u_at": {f"{f:g}": e for f, e in zip(fracs, errors_u)},
             "error_Umax_at": {f"{f:g}": abs(u - U) / abs(U) for f, u in zip(fracs, samples)},
-            "U_max_dimensionless": U_sim * mu2 / (P["T_0"] * abs(P["sigma_T"])),
-            "U_max_dimensionless_exact": U * mu2 / (P["T_0"] * abs(P["sigma_T"])),
+            "U_max_dimensionless": U_sim * mu2 / (P["T_0"] * abs(sigma_T)),
+            "U_max_dimensionless_exact": U * mu2 / (P["T_0"] * abs(sigma_T)),
+            "b_over_a": b / a, "mu_top_over_bottom": mur, "interface_crossing": crossing,
             "Re": rho * abs(U) * a / mu1, "density_variation": diag["density_variation"], "t_end": core.time}
 
 
@@ -559,7 +591,7 @@ THERMAL_VALIDATIONS: dict[str, tuple[Callable[..., Any], tuple[int, ...], str]] 
 THERMAL_DEFAULT_VARIANTS: dict[str, tuple[str | None, ...]] = {
     "two-slab": ("k4", "k0.25"),
     "wall-conduction": ("fixed", "adiabatic"),
-    "pendse-esmaeeli": ("k1", "k0.2", "unequal", "k1/eulerian"),
+    "pendse-esmaeeli": ("k1", "k0.2", "unequal", "k1/eulerian", "unequal/eulerian"),
     "drop-migration": ("box6", "box10", "box6/gauge", "box10/gauge", "box6/no_marangoni"),
     "ma-bothe": ("box8", "box12", "box8/gauge"),
 }

@@ -226,6 +226,10 @@ pub struct Config<const D: usize> {
     /// the capillary force it balances are the same discrete operator. Ignored in scenes with
     /// wetting walls.
     pub laplace_gauge: bool,
+    /// Add the (∇v)ᵀ∇μ part of the viscous stress divergence that the Laplacian viscous terms
+    /// leave out ([`crate::physics::viscosity::viscous_transpose`]): the normal viscous stress
+    /// jump at an interface between fluids of different viscosity.
+    pub viscous_transpose: bool,
     /// Weight of the contact-angle direction on fluid interface particles near a wetting wall
     /// ([`crate::physics::wetting`]): 0 sets it on the wall particles only, 1 blends it fully.
     pub wetting_blend: Real,
@@ -296,6 +300,7 @@ impl<const D: usize> Config<D> {
             curvature_passes: 0,
             csf_balance: true,
             laplace_gauge: false,
+            viscous_transpose: false,
             wetting_blend: 1.0,
             wetting_model: WettingModel::Adhesion,
             artificial_viscosity: ArtificialViscosity { alpha: 0.0, beta: 0.0 },

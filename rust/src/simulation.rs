@@ -14,6 +14,7 @@ use crate::physics::continuity::density_rate;
 use crate::physics::momentum::acceleration;
 use crate::physics::multiphase::{acceleration_hu_adams, number_density};
 use crate::physics::shifting::shift_displacements;
+use crate::physics::viscosity::viscous_transpose;
 use crate::physics::heat::{temperature_rate, update_properties};
 use crate::physics::surface_tension::{balance_closed_interface, band_curvature, colour_gradient, curvature, laplace_gauge, smoothed_colour, surface_acceleration};
 use crate::physics::wetting::{contact_angle_normals, contact_line_acceleration, wall_force_to_fluid};
@@ -709,6 +710,9 @@ where
         match self.cfg.formulation {
             Formulation::Paper => acceleration::<K, D>(&self.ctx(), grad_h, &gauge, &mut a),
             Formulation::HuAdams2006 => acceleration_hu_adams::<K, D>(&self.ctx(), &gauge, &mut a),
+        }
+        if self.cfg.viscous_transpose {
+            viscous_transpose::<K, D>(&self.ctx(), &mut a);
         }
         if let Some(it) = self.cfg.interfaces.first() {
             let mut a_s = std::mem::take(&mut self.p.a_surface);

@@ -10,4 +10,5 @@ mod neighbors;
 mod shifting;
 mod simulation;
 mod surface_balance;
+mod viscous_transpose;
 mod wetting;

@@ -99,7 +99,7 @@ fn vec_d<const D: usize>(v: &[f64], field: &str) -> PyResult<VecD<D>> {
 fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     check_keys(
         c,
-        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled", "curvature_passes", "csf_balance", "laplace_gauge", "wetting_blend", "wetting_model", "neighbor_skin", "energy", "energy_terms", "advection", "buffers", "reserve", "fluid_bounds", "particle_shifting"],
+        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled", "curvature_passes", "csf_balance", "laplace_gauge", "viscous_transpose", "wetting_blend", "wetting_model", "neighbor_skin", "energy", "energy_terms", "advection", "buffers", "reserve", "fluid_bounds", "particle_shifting"],
         "config.",
     )?;
     let dom: Bound<PyDict> = req(c, "domain", "config.")?;
@@ -251,6 +251,9 @@ fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     }
     if let Some(b) = opt(c, "laplace_gauge", "config.")? {
         cfg.laplace_gauge = b;
+    }
+    if let Some(b) = opt(c, "viscous_transpose", "config.")? {
+        cfg.viscous_transpose = b;
     }
     if let Some(b) = opt(c, "csf_balance", "config.")? {
         cfg.csf_balance = b;
