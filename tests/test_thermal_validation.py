@@ -174,6 +174,14 @@ def test_marangoni_operators_fixed_particles_issue_tolerance():
 
 
 @pytest.mark.slow
+def test_held_k02_layers_issue_tolerance():
+    # k_top/k_bottom = 0.2 converges like k1 but its U_max error is still 3.6 % at 40 across;
+    # at 50 across measured T 0.033 %, |u| 1.0 %, U_max 2.7 %; about 75 min, 1 thread
+    row = run_pendse_esmaeeli(resolution=50, variant="k0.2/eulerian")
+    assert row["error"] < 0.01 and row["error_u"] < 0.05 and row["error_Umax"] < 0.03, row
+
+
+@pytest.mark.slow
 def test_held_unequal_layers_issue_tolerance():
     # measured T 0.071 / 0.030 / 0.019 / 0.013 %, |u| 12.5 / 7.6 / 5.5 / 4.4 %, U_max 9.1 / 4.3 /
     # 2.5 / 1.6 % at 10 / 20 / 30 / 40 across (b = 1.5 a, mu ratio 0.292), crossing 0.003 U_max
