@@ -308,8 +308,7 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
     # sigma_T scaled with a thinner top fluid so that Re (top layer) stays ~0.1 as in k1
     sigma_T = P["sigma_T"] * min(1.0, mur)
     k2, mu2, rho = P["k2"], P["mu2"], P["rho"]
-    cp2 = k2 * rho / mu2 / rho  # Pr = 1 below: alpha = nu
-    cp2 = k2 / (rho * (mu2 / rho))
+    cp2 = k2 / (rho * (mu2 / rho))  # Pr = 1 below: alpha = nu
     k1, mu1 = lam * k2, mur * mu2
     cp1 = cp2  # alpha_top = lam alpha_bottom
     alpha_max = max(k1, k2) / (rho * cp2)

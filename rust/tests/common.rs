@@ -4,7 +4,8 @@ use marangoni::config::Config;
 use marangoni::eos::Tait;
 use marangoni::kernel::CubicSpline;
 use marangoni::neighbors::{CellList, Domain, NeighborList};
-use marangoni::particles::Particles;
+use marangoni::particles::{Kind, Particles};
+use marangoni::Real;
 use marangoni::physics::surface_tension::{colour_gradient, smoothed_colour};
 use marangoni::physics::Ctx;
 use marangoni::VecD;
@@ -35,4 +36,20 @@ pub fn interface_fields(p: &mut Particles<2>, cfg: &Config<2>, domain: &Domain<2
     }
     p.normal = normal;
     (nl, eos)
+}
+
+/// A periodic n×n lattice (dx = 1, cell centres, h = 1.3) of fluid particles; mass and
+/// density are left to the caller.
+pub fn periodic_lattice(n: usize) -> (Domain<2>, Particles<2>) {
+    let domain = Domain::new(VecD::<2>::zeros(), VecD::<2>::new(n as Real, n as Real), [true, true]).unwrap();
+    let mut p = Particles::<2>::with_len(n * n);
+    for i in 0..n {
+        for j in 0..n {
+            let k = i * n + j;
+            p.x[k] = VecD::<2>::new(i as Real + 0.5, j as Real + 0.5);
+            p.h[k] = 1.3;
+            p.kind[k] = Kind::Fluid;
+        }
+    }
+    (domain, p)
 }

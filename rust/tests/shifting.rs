@@ -3,9 +3,9 @@ use marangoni::config::{Config, FluidProps, ParticleShifting};
 use marangoni::eos::Tait;
 use marangoni::kernel::{CubicSpline, Kernel};
 use marangoni::neighbors::{CellList, Domain, NeighborList};
-use marangoni::particles::{Kind, Particles};
 use marangoni::physics::shifting::shift_displacements;
 use marangoni::physics::Ctx;
+use crate::common::periodic_lattice;
 use marangoni::{Real, VecD};
 
 fn fluid() -> FluidProps {
@@ -16,18 +16,9 @@ fn fluid() -> FluidProps {
 /// and the shift of every particle.
 fn shifts(coef: ParticleShifting, offset: VecD<2>, normal: Option<VecD<2>>) -> (usize, Vec<(VecD<2>, Real)>) {
     let n = 12;
-    let domain = Domain::new(VecD::<2>::zeros(), VecD::<2>::new(n as Real, n as Real), [true, true]).unwrap();
+    let (domain, mut p) = periodic_lattice(n);
     let cfg = Config::new(domain.clone(), vec![fluid()]);
-    let mut p = Particles::<2>::with_len(n * n);
-    for i in 0..n {
-        for j in 0..n {
-            let k = i * n + j;
-            p.x[k] = VecD::<2>::new(i as Real + 0.5, j as Real + 0.5);
-            p.mass[k] = 1000.0;
-            p.h[k] = 1.3;
-            p.kind[k] = Kind::Fluid;
-        }
-    }
+    p.mass.fill(1000.0);
     let moved = 6 * n + 6;
     p.x[moved] += offset;
     for k in 0..n * n {

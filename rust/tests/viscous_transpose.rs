@@ -1,10 +1,9 @@
 //! The (∇v)ᵀ∇μ part of the viscous stress: the normal stress jump across a viscosity jump,
 //! nothing where μ is uniform.
-use crate::common::neighbours;
+use crate::common::{neighbours, periodic_lattice};
 use marangoni::config::{Config, FluidProps};
 use marangoni::kernel::CubicSpline;
-use marangoni::neighbors::Domain;
-use marangoni::particles::{Kind, Particles};
+use marangoni::particles::Particles;
 use marangoni::physics::viscosity::viscous_transpose;
 use marangoni::physics::Ctx;
 use marangoni::{Real, VecD};
@@ -17,25 +16,17 @@ fn fluid(mu: Real) -> FluidProps {
 /// field v = (−α x̃ + β ỹ, α ỹ) about the centre (an extension and a shear, so that ∇v is not
 /// symmetric and ∇vᵀ∇μ differs from ∇v∇μ); returns the added accelerations.
 fn extension(mu_top: Real, alpha: Real, beta: Real) -> (Particles<2>, Vec<VecD<2>>) {
-    let n = 16;
-    let domain = Domain::new(VecD::<2>::zeros(), VecD::<2>::new(n as Real, n as Real), [true, true]).unwrap();
+    let (domain, mut p) = periodic_lattice(16);
     let cfg = Config::new(domain.clone(), vec![fluid(1.0), fluid(mu_top)]);
-    let mut p = Particles::<2>::with_len(n * n);
-    for i in 0..n {
-        for j in 0..n {
-            let k = i * n + j;
-            p.x[k] = VecD::<2>::new(i as Real + 0.5, j as Real + 0.5);
-            p.mass[k] = 1.0;
-            p.rho[k] = 1.0;
-            p.h[k] = 1.3;
-            p.kind[k] = Kind::Fluid;
-            let top = p.x[k][1] > 8.0;
-            p.phase[k] = top as u32;
-            p.mu[k] = if top { mu_top } else { 1.0 };
-            // a linear field is exact for the corrected gradient; the periodic seam is kept
-            // away from the interface rows by centring on it
-            p.v[k] = VecD::<2>::new(-alpha * (p.x[k][0] - 8.0) + beta * (p.x[k][1] - 8.0), alpha * (p.x[k][1] - 8.0));
-        }
+    for k in 0..p.len() {
+        p.mass[k] = 1.0;
+        p.rho[k] = 1.0;
+        let top = p.x[k][1] > 8.0;
+        p.phase[k] = top as u32;
+        p.mu[k] = if top { mu_top } else { 1.0 };
+        // a linear field is exact for the corrected gradient; the periodic seam is kept
+        // away from the interface rows by centring on it
+        p.v[k] = VecD::<2>::new(-alpha * (p.x[k][0] - 8.0) + beta * (p.x[k][1] - 8.0), alpha * (p.x[k][1] - 8.0));
     }
     let (nl, eos) = neighbours(&p, &cfg, &domain);
     let mut a = vec![VecD::<2>::zeros(); p.len()];
