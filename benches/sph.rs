@@ -20,6 +20,7 @@
 //! Run: `cargo bench --bench sph` (whole suite, a few minutes) or filter, e.g.
 //! `cargo bench --bench sph -- full_step/40000`.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use marangoni::config::EnergyTerms;
 use marangoni::eos::Tait;
 use marangoni::kernel::{CubicSpline, Kernel};
 use marangoni::neighbors::{for_each_pair_symmetric, CellList, Domain, NeighborList};
@@ -213,6 +214,7 @@ fn bench_gather_rates(c: &mut Criterion) {
             let mut a = vec![VecD::<2>::zeros(); n];
             let mut f = vec![1.0; n];
             let mut drho = vec![0.0; n];
+            let mut dtemp = vec![0.0; n];
             for t in THREADS {
                 let tp = pool(t);
                 g.bench_function(id(n, t), |b| {
@@ -221,7 +223,7 @@ fn bench_gather_rates(c: &mut Criterion) {
                             if with_density {
                                 density_rate::<CubicSpline, 2>(black_box(&ctx), false, &mut f, &mut drho);
                             }
-                            acceleration::<CubicSpline, 2>(black_box(&ctx), false, &[], &mut a);
+                            acceleration::<CubicSpline, 2, false>(black_box(&ctx), false, &[], EnergyTerms::default(), &mut a, &mut dtemp);
                         })
                     })
                 });

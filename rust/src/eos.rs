@@ -23,7 +23,15 @@ impl Tait {
     /// p(ρ).
     #[inline]
     pub fn pressure(&self, rho: Real) -> Real {
-        self.b * ((rho / self.rho0).powf(self.gamma) - 1.0) + self.p_b
+        let x = rho / self.rho0;
+        // γ = 7 (every built-in fluid) by multiplication: powf was 1–2 % of a step.
+        let x_gamma = if self.gamma == 7.0 {
+            let x2 = x * x;
+            x2 * x2 * x2 * x
+        } else {
+            x.powf(self.gamma)
+        };
+        self.b * (x_gamma - 1.0) + self.p_b
     }
     /// ρ(p), the inverse; pressures below the cavitation limit −B + p_b are clamped just above it.
     #[inline]

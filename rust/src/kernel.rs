@@ -4,6 +4,7 @@
 //! the same thing whichever one is chosen and `h/dx` ratios carry over.
 use crate::dim::{Dim, DimOps};
 use crate::{Real, VecD};
+use std::marker::PhantomData;
 
 /// A radially symmetric kernel W(r, h) in D dimensions.
 ///
@@ -25,6 +26,50 @@ pub trait Kernel<const D: usize>: Copy + Send + Sync + 'static {
     fn grad(rij: &VecD<D>, r: Real, h: Real) -> VecD<D> {
         if r > 0.0 {
             rij * (Self::dw_dr(r, h) / r)
+        } else {
+            VecD::<D>::zeros()
+        }
+    }
+    /// σ_D of W = σ_D h^−D f(r/h).
+    const NORM: Real;
+    /// The shape f(q).
+    fn shape(q: Real) -> Real;
+    /// df/dq.
+    fn shape_dq(q: Real) -> Real;
+}
+
+/// A kernel at one smoothing length, for the pair loop of one particle: the factors of h are
+/// taken once per row, where `w(r, h)` and `dw_dr(r, h)` pay two divisions per pair.
+#[derive(Clone, Copy, Debug)]
+pub struct KernelAt<K, const D: usize> {
+    inv_h: Real,
+    w_norm: Real,
+    dw_norm: Real,
+    _kernel: PhantomData<K>,
+}
+
+impl<K: Kernel<D>, const D: usize> KernelAt<K, D> {
+    /// The kernel at h.
+    #[inline(always)]
+    pub fn new(h: Real) -> Self {
+        let hd = powi_d::<D>(h);
+        KernelAt { inv_h: 1.0 / h, w_norm: K::NORM / hd, dw_norm: K::NORM / (hd * h), _kernel: PhantomData }
+    }
+    /// W(r).
+    #[inline(always)]
+    pub fn w(&self, r: Real) -> Real {
+        self.w_norm * K::shape(r * self.inv_h)
+    }
+    /// ∂W/∂r.
+    #[inline(always)]
+    pub fn dw_dr(&self, r: Real) -> Real {
+        self.dw_norm * K::shape_dq(r * self.inv_h)
+    }
+    /// ∇_i W for r_ij = x_i − x_j at distance r.
+    #[inline(always)]
+    pub fn grad(&self, rij: &VecD<D>, r: Real) -> VecD<D> {
+        if r > 0.0 {
+            rij * (self.dw_dr(r) / r)
         } else {
             VecD::<D>::zeros()
         }
@@ -105,6 +150,15 @@ macro_rules! radial_kernel {
         {
             const SUPPORT: Real = 2.0;
             const NAME: &'static str = $name;
+            const NORM: Real = <Dim<D> as DimOps>::$norm;
+            #[inline(always)]
+            fn shape(q: Real) -> Real {
+                Self::f(q)
+            }
+            #[inline(always)]
+            fn shape_dq(q: Real) -> Real {
+                Self::df(q)
+            }
             #[inline(always)]
             fn w(r: Real, h: Real) -> Real {
                 <Dim<D> as DimOps>::$norm / powi_d::<D>(h) * Self::f(r / h)

@@ -15,7 +15,7 @@ use crate::physics::momentum::acceleration;
 use crate::physics::multiphase::{acceleration_hu_adams, number_density};
 use crate::physics::shifting::shift_displacements;
 use crate::physics::viscosity::viscous_transpose;
-use crate::physics::heat::{temperature_rate, update_properties};
+use crate::physics::heat::update_properties;
 use crate::physics::surface_tension::{balance_closed_interface, band_curvature, colour_gradient, curvature, laplace_gauge, smoothed_colour, surface_acceleration};
 use crate::physics::wetting::{contact_angle_normals, contact_line_acceleration, wall_force_to_fluid};
 use crate::physics::{Ctx, MIN_ROWS};
@@ -66,11 +66,12 @@ impl MassBalance {
 pub struct Timings {
     /// Cell list, re-sort and CSR neighbour list.
     pub neighbors: f64,
-    /// Density, EOS, grad-h, wall extrapolation and the momentum pass.
+    /// Density, EOS, grad-h, wall extrapolation and the momentum pass (which also gathers
+    /// the conduction, pressure-work and dissipation sums of the energy equation).
     pub rates: f64,
     /// Colour, colour gradient and curvature passes.
     pub interface: f64,
-    /// Wall temperatures, conduction and property updates.
+    /// Wall temperatures, the temperature update and property updates.
     pub energy: f64,
     /// Kicks, drift, time step and state checks.
     pub integrate: f64,
@@ -515,10 +516,15 @@ where
         }
         self.timings.rates += t1.elapsed().as_secs_f64();
         if self.cfg.energy {
-            self.energy_pass::<K>(dt);
+            let t2 = Instant::now();
+            self.wall_temperature_pass::<K>();
+            self.timings.energy += t2.elapsed().as_secs_f64();
         }
         self.interface_passes::<K>();
         self.force_passes::<K>();
+        if self.cfg.energy {
+            self.advance_temperature(dt);
+        }
         Ok(())
     }
 
@@ -563,13 +569,12 @@ where
         self.scratch_p = std::mem::replace(&mut self.p.temperature, t);
     }
 
-    /// Wall temperatures, dT/dt with the properties of T_n, T advanced, properties of T_{n+1}.
-    fn energy_pass<K: Kernel<D>>(&mut self, dt: Real) {
+    /// T_{n+1} = T_n + dt dT/dt, the rate gathered by the momentum pass at the drifted positions
+    /// with the properties of T_n, then the properties of T_{n+1}. The forces of this step saw
+    /// σ, μ and ∇T of T_n: a lag of one step, of the explicit T update's own order, which saves
+    /// the energy equation a pair pass of its own.
+    fn advance_temperature(&mut self, dt: Real) {
         let t0 = Instant::now();
-        self.wall_temperature_pass::<K>();
-        let mut dtemp = std::mem::take(&mut self.p.dtemp);
-        temperature_rate::<K, D>(&self.ctx(), self.cfg.energy_terms, &mut dtemp);
-        self.p.dtemp = dtemp;
         let p = &mut self.p;
         p.temperature.par_iter_mut().zip(p.dtemp.par_iter()).with_min_len(MIN_ROWS).for_each(|(t, dt_rate)| *t += dt * dt_rate);
         update_properties(&mut self.p, &self.cfg);
@@ -707,10 +712,15 @@ where
             _ => (Vec::new(), 0.0),
         };
         let mut a = std::mem::take(&mut self.p.a);
-        match self.cfg.formulation {
-            Formulation::Paper => acceleration::<K, D>(&self.ctx(), grad_h, &gauge, &mut a),
-            Formulation::HuAdams2006 => acceleration_hu_adams::<K, D>(&self.ctx(), &gauge, &mut a),
+        let mut dtemp = std::mem::take(&mut self.p.dtemp);
+        let terms = self.cfg.energy_terms;
+        match (self.cfg.formulation, self.cfg.energy) {
+            (Formulation::Paper, false) => acceleration::<K, D, false>(&self.ctx(), grad_h, &gauge, terms, &mut a, &mut dtemp),
+            (Formulation::Paper, true) => acceleration::<K, D, true>(&self.ctx(), grad_h, &gauge, terms, &mut a, &mut dtemp),
+            (Formulation::HuAdams2006, false) => acceleration_hu_adams::<K, D, false>(&self.ctx(), &gauge, terms, &mut a, &mut dtemp),
+            (Formulation::HuAdams2006, true) => acceleration_hu_adams::<K, D, true>(&self.ctx(), &gauge, terms, &mut a, &mut dtemp),
         }
+        self.p.dtemp = dtemp;
         if self.cfg.viscous_transpose {
             viscous_transpose::<K, D>(&self.ctx(), &mut a);
         }

@@ -1,5 +1,6 @@
 //! Energy equation and Marangoni-gradient checks.
-use marangoni::config::{Config, FluidProps, Interface};
+use marangoni::config::{Config, FluidProps, Formulation, Interface};
+use marangoni::kernel::{CubicSpline, Kernel};
 use marangoni::materials::{PropertyLaw, ThermalProps};
 use marangoni::neighbors::Domain;
 use marangoni::particles::{Kind, Particles};
@@ -19,11 +20,16 @@ fn fluid(name: &str, k: f64) -> FluidProps {
 
 /// n×n periodic box, jittered lattice, two fluids split at x = L/2, temperature `t(x)`.
 fn boxed(n: usize, t: impl Fn(&VecD<2>) -> f64, k2: f64, interface: Option<Interface>) -> Simulation<2> {
+    boxed_with(n, t, k2, interface, Formulation::Paper)
+}
+
+fn boxed_with(n: usize, t: impl Fn(&VecD<2>) -> f64, k2: f64, interface: Option<Interface>, formulation: Formulation) -> Simulation<2> {
     let dx = 1e-3;
     let l = n as f64 * dx;
     let domain = Domain::new(VecD::<2>::zeros(), VecD::<2>::new(l, l), [true, true]).unwrap();
     let mut cfg = Config::new(domain, vec![fluid("a", 0.6), fluid("b", k2)]);
     cfg.energy = true;
+    cfg.formulation = formulation;
     cfg.interfaces = interface.into_iter().collect();
     let mut p = Particles::<2>::with_len(n * n);
     let mut s: u64 = 99;
@@ -84,4 +90,39 @@ fn corrected_temperature_gradient_is_exact_for_a_linear_field() {
         }
     }
     assert!(checked > 20, "only {checked} interface particles checked");
+}
+
+/// The momentum pass gathers the energy equation's sums: its dT/dt must be the
+/// Cleary & Monaghan (1999) sum written out over all pairs, in both formulations, across a
+/// conductivity jump (k 0.6 | 2.4) and a temperature field varying on both axes.
+#[test]
+fn the_momentum_pass_gathers_the_cleary_monaghan_conduction_sum() {
+    for formulation in [Formulation::Paper, Formulation::HuAdams2006] {
+        let mut sim = boxed_with(20, |x| 300.0 + 4e3 * x[0] + 2e5 * x[1] * x[1], 2.4, None, formulation);
+        sim.limits().unwrap(); // computes the rates
+        let p = sim.particles();
+        let l = 0.02;
+        let min_image = |d: f64| d - l * (d / l).round();
+        let mut worst: f64 = 0.0;
+        let mut scale: f64 = 0.0;
+        for i in 0..p.len() {
+            let mut flux = 0.0;
+            for j in 0..p.len() {
+                let d = VecD::<2>::new(min_image(p.x[i][0] - p.x[j][0]), min_image(p.x[i][1] - p.x[j][1]));
+                let r = d.norm();
+                if j == i || r >= 2.0 * p.h[i] {
+                    continue;
+                }
+                let (ki, kj) = (p.conductivity[i], p.conductivity[j]);
+                let k_ij = 4.0 * ki * kj / (ki + kj);
+                let r_dw = r * <CubicSpline as Kernel<2>>::dw_dr(r, p.h[i]);
+                flux += p.mass[j] / p.rho[j] * k_ij * (p.temperature[i] - p.temperature[j]) * r_dw / (r * r + 0.01 * p.h[i] * p.h[i]);
+            }
+            let expected = flux / (p.rho[i] * p.heat_capacity[i]);
+            worst = worst.max((p.dtemp[i] - expected).abs());
+            scale = scale.max(expected.abs());
+        }
+        assert!(scale > 0.0, "no conduction at all");
+        assert!(worst < 1e-10 * scale, "{formulation:?}: dT/dt off the pair sum by {worst:e} (largest rate {scale:e})");
+    }
 }

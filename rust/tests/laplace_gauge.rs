@@ -2,7 +2,7 @@
 //! σκ of a uniform curvature, the pressure and capillary forces cancel to round-off with the
 //! gauge, and only to the kernel-moment error without it.
 use crate::common::interface_fields;
-use marangoni::config::{Config, FluidProps, Interface};
+use marangoni::config::{Config, EnergyTerms, FluidProps, Interface};
 use marangoni::eos::Tait;
 use marangoni::neighbors::{Domain, NeighborList};
 use marangoni::particles::{Kind, Particles};
@@ -68,7 +68,7 @@ fn unbalanced(ratio: Real, gauged: bool) -> (Real, Real, Vec<Real>) {
     let (gauge, g) = {
         let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos };
         let (gauge, g) = if gauged { laplace_gauge(&ctx, &it, cfg.csf_threshold) } else { (Vec::new(), 0.0) };
-        acceleration_hu_adams::<CubicSpline, 2>(&ctx, &gauge, &mut a);
+        acceleration_hu_adams::<CubicSpline, 2, false>(&ctx, &gauge, EnergyTerms::default(), &mut a, &mut vec![0.0; n]);
         surface_acceleration(&ctx, &it, cfg.csf_threshold, false, g, &mut a_s, &mut mg);
         (gauge, g)
     };
@@ -76,7 +76,7 @@ fn unbalanced(ratio: Real, gauged: bool) -> (Real, Real, Vec<Real>) {
         p.p[k] = P_B;
     }
     let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos };
-    acceleration_hu_adams::<CubicSpline, 2>(&ctx, &[], &mut a_ref);
+    acceleration_hu_adams::<CubicSpline, 2, false>(&ctx, &[], EnergyTerms::default(), &mut a_ref, &mut vec![0.0; n]);
     let worst = (0..n).map(|k| (a[k] + a_s[k] - a_ref[k]).norm()).fold(0.0, Real::max);
     (worst, g, gauge)
 }

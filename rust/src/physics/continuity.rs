@@ -1,7 +1,7 @@
 //! Continuity equation and the grad-h correction (paper eqs 5, 7, 8).
 use super::{Ctx, MIN_ROWS};
 use crate::dim::{Dim, DimOps};
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, KernelAt};
 use crate::particles::Kind;
 use crate::{Real, VecD};
 use rayon::prelude::*;
@@ -54,6 +54,7 @@ where
         let delta_h_c0 = delta * hi * fluid.c0;
         let hydro_scale = fluid.rho0 / (fluid.c0 * fluid.c0);
         let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
+        let kh = KernelAt::<K, D>::new(hi);
         let mut s_dh = p.mass[i] * K::dw_dh(0.0, hi);
         let mut dr = 0.0;
         let mut diff = 0.0;
@@ -66,7 +67,7 @@ where
                 continue;
             }
             let r = r2.sqrt();
-            let gw = K::grad(&rij, r, hi);
+            let gw = kh.grad(&rij, r);
             dr += continuity_pair(p.mass[j], &(vi - p.v[j]), &gw);
             if grad_h {
                 s_dh += p.mass[j] * K::dw_dh(r, hi);

@@ -1,10 +1,8 @@
 //! Energy equation (paper eq 3) and temperature-dependent properties.
 use super::{Ctx, MIN_ROWS};
 use crate::config::{Config, EnergyTerms};
-use crate::dim::{Dim, DimOps};
-use crate::kernel::Kernel;
 use crate::particles::{Kind, Particles};
-use crate::Real;
+use crate::{Real, VecD};
 use rayon::prelude::*;
 
 /// Re-evaluate μ, k and c_p of every particle from its temperature (walls use their own
@@ -31,63 +29,77 @@ pub fn update_properties<const D: usize>(p: &mut Particles<D>, cfg: &Config<D>) 
         });
 }
 
-/// Conduction pair term of Cleary & Monaghan (1999, J. Comput. Phys. 148, 227, eq 8):
-/// c_p,i dT_i/dt += m_j/(ρ_i ρ_j) · 4 k_i k_j/(k_i + k_j) · (T_i − T_j) · r_ij·∇_iW_ij/(r² + η²),
+/// Conduction pair term of Cleary & Monaghan (1999, J. Comput. Phys. 148, 227, eq 8), as a
+/// heat flux per unit volume (ρ_i c_p,i dT_i/dt += this):
+/// V_j · 4 k_i k_j/(k_i + k_j) · (T_i − T_j) · r_ij·∇_iW_ij/(r² + η²), V_j = m_j/ρ_j,
 /// η² = 0.01 h². The harmonic mean keeps the flux continuous where k jumps; the arithmetic
-/// mean leaves flux errors of order the jump (physics-references §7.1).
+/// mean leaves flux errors of order the jump (physics-references §7.1). Equal k (the bulk of
+/// every phase) skips the division: the mean is then 2k.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn conduction_cleary_monaghan1999(m_j: Real, rho_i: Real, rho_j: Real, k_i: Real, k_j: Real, dt_ij: Real, r_dot_grad: Real, r2: Real, h: Real) -> Real {
-    let k_ij = if k_i + k_j > 0.0 { 4.0 * k_i * k_j / (k_i + k_j) } else { 0.0 };
-    m_j / (rho_i * rho_j) * k_ij * dt_ij * r_dot_grad / (r2 + 0.01 * h * h)
+pub fn conduction_cleary_monaghan1999(vol_j: Real, k_i: Real, k_j: Real, dt_ij: Real, r_dot_grad: Real, r2: Real, h: Real) -> Real {
+    let k_ij = if k_i == k_j {
+        2.0 * k_i
+    } else if k_i + k_j > 0.0 {
+        4.0 * k_i * k_j / (k_i + k_j)
+    } else {
+        0.0
+    };
+    vol_j * k_ij * dt_ij * r_dot_grad / (r2 + 0.01 * h * h)
 }
 
-/// dT/dt of every fluid particle (walls: zero): conduction (wall neighbours at their wall
-/// temperature, with the fluid's own k), and when switched on the pressure work
+/// The energy equation's pair sums of one fluid particle, gathered inside the momentum pass
+/// (which already has the pair's geometry and the neighbour's state in hand: a pass of its
+/// own cost a third of the thermocapillary step). The terms: conduction (wall neighbours at
+/// their wall temperature, with the fluid's own k), and when switched on the pressure work
 /// −(p/ρ c_p) ∇·v with ∇·v_i = Σ_j V_j (v_j − v_i)·∇_iW_ij, the viscous dissipation
 /// Φ_i = −½ Σ_j m_j (μ_i + μ_j)/(ρ_i ρ_j) r·∇W/(r² + η²) |v_ij|² (the heat the Morris viscous
 /// term takes out of the kinetic energy), and the source Q/(ρ c_p).
-pub fn temperature_rate<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, terms: EnergyTerms, dtemp: &mut [Real])
-where
-    Dim<D>: DimOps,
-{
-    let p = ctx.p;
-    dtemp.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, dti)| {
-        if p.kind[i] != Kind::Fluid {
-            *dti = 0.0;
-            return;
-        }
-        let (xi, vi, hi, rhoi, ti, ki, mui) = (p.x[i], p.v[i], p.h[i], p.rho[i], p.temperature[i], p.conductivity[i], p.mu[i]);
-        let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
-        let (mut cond, mut div_v, mut phi) = (0.0, 0.0, 0.0);
-        for &j in ctx.nbrs.neighbors(i) {
-            let j = j as usize;
-            let rij = ctx.domain.min_image(xi - p.x[j]);
-            let r2 = rij.norm_squared();
-            if r2 >= support2 {
-                continue;
-            }
-            let r = r2.sqrt();
-            // r·∇W = r dW/dr: conduction and dissipation need only the scalar (the vector
-            // and its dot product took a quarter of this loop).
-            let r_dot_grad = r * K::dw_dr(r, hi);
-            let is_wall = p.kind[j] == Kind::Wall;
-            let kj = if is_wall { ki } else { p.conductivity[j] };
-            cond += conduction_cleary_monaghan1999(p.mass[j], rhoi, p.rho[j], ki, kj, ti - p.temperature[j], r_dot_grad, r2, hi);
-            if terms.pressure_work {
-                div_v += p.mass[j] / p.rho[j] * (p.v[j] - vi).dot(&K::grad(&rij, r, hi));
-            }
-            if terms.viscous_dissipation && !is_wall {
-                let vij = vi - p.v[j];
-                phi -= 0.5 * p.mass[j] * (mui + p.mu[j]) / (rhoi * p.rho[j]) * r_dot_grad / (r2 + 0.01 * hi * hi) * vij.norm_squared();
-            }
-        }
-        let cp = p.heat_capacity[i];
-        let q = ctx.fluid(i).thermal.as_ref().map_or(0.0, |t| t.heat_source);
-        let mut rate = cond / cp + phi / cp + q / (rhoi * cp);
+#[derive(Clone, Copy)]
+pub struct HeatRow {
+    rho: Real,
+    t: Real,
+    k: Real,
+    mu: Real,
+    h: Real,
+    cond: Real,
+    div_v: Real,
+    phi: Real,
+}
+
+impl HeatRow {
+    /// Start the sums of particle i.
+    #[inline(always)]
+    pub fn new<const D: usize>(p: &Particles<D>, i: usize) -> Self {
+        HeatRow { rho: p.rho[i], t: p.temperature[i], k: p.conductivity[i], mu: p.mu[i], h: p.h[i], cond: 0.0, div_v: 0.0, phi: 0.0 }
+    }
+
+    /// Add neighbour j (volume V_j = m_j/ρ_j) at r_ij (|r_ij|² = `r2`), with v_ij = v_i − v_j,
+    /// ∇_iW_ij = `grad` and r·∇_iW_ij = `r_dot_grad`, all at h_i. The conduction and dissipation
+    /// sums are kept as heat per unit volume; [`Self::rate`] divides by ρ_i c_p,i once.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn add<const D: usize>(&mut self, p: &Particles<D>, terms: EnergyTerms, j: usize, vol_j: Real, vij: &VecD<D>, grad: &VecD<D>, r_dot_grad: Real, r2: Real) {
+        let is_wall = p.kind[j] == Kind::Wall;
+        let kj = if is_wall { self.k } else { p.conductivity[j] };
+        self.cond += conduction_cleary_monaghan1999(vol_j, self.k, kj, self.t - p.temperature[j], r_dot_grad, r2, self.h);
         if terms.pressure_work {
-            rate -= p.p[i] / (rhoi * cp) * div_v;
+            self.div_v -= vol_j * vij.dot(grad);
         }
-        *dti = rate;
-    });
+        if terms.viscous_dissipation && !is_wall {
+            self.phi -= 0.5 * vol_j * (self.mu + p.mu[j]) * r_dot_grad / (r2 + 0.01 * self.h * self.h) * vij.norm_squared();
+        }
+    }
+
+    /// dT/dt of fluid particle i from its sums.
+    #[inline(always)]
+    pub fn rate<const D: usize>(self, ctx: &Ctx<D>, terms: EnergyTerms, i: usize) -> Real {
+        let cp = ctx.p.heat_capacity[i];
+        let q = ctx.fluid(i).thermal.as_ref().map_or(0.0, |t| t.heat_source);
+        let mut rate = (self.cond + self.phi + q) / (self.rho * cp);
+        if terms.pressure_work {
+            rate -= ctx.p.p[i] / (self.rho * cp) * self.div_v;
+        }
+        rate
+    }
 }

@@ -1,8 +1,10 @@
 //! The fused momentum pass (paper eq 6): pressure, artificial and laminar viscosity, body force.
+use super::heat::HeatRow;
 use super::viscosity::{artificial_viscosity_monaghan1992, viscosity_morris1997};
 use super::{Ctx, ForceSwitches, MIN_ROWS};
+use crate::config::EnergyTerms;
 use crate::dim::{Dim, DimOps};
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, KernelAt};
 use crate::particles::Kind;
 use super::surface_tension::{gauge_of, neighbour_gauge};
 use crate::{Real, VecD};
@@ -17,25 +19,32 @@ use rayon::prelude::*;
 /// Price 2012, eq 37, which conserves momentum exactly; with fixed h both are the same).
 /// Wall neighbours enter with their extrapolated pressure and density (Adami et al. 2012),
 /// their prescribed velocity in the Π term and their ghost velocity in the viscous term.
-/// `gauge` (per phase, may be empty) is subtracted from every pressure first.
-pub fn acceleration<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, grad_h: bool, gauge: &[Real], a: &mut [VecD<D>])
+/// `gauge` (per phase, may be empty) is subtracted from every pressure first. With `E` the
+/// same loop gathers the energy equation's pair sums into `dtemp` (dT/dt of fluid particles,
+/// zero elsewhere; [`HeatRow`], at h_i).
+pub fn acceleration<K: Kernel<D>, const D: usize, const E: bool>(ctx: &Ctx<D>, grad_h: bool, gauge: &[Real], terms: EnergyTerms, a: &mut [VecD<D>], dtemp: &mut [Real])
 where
     Dim<D>: DimOps,
 {
     let p = ctx.p;
     let ForceSwitches { av, use_av, no_slip, gravity: g } = ForceSwitches::of(ctx.cfg);
-    a.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ai)| {
+    a.par_iter_mut().zip(dtemp.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (ai, dti))| {
         // Inlet particles get theirs too (never applied): the first kick after one joins
         // the fluid then uses a real acceleration.
         if p.kind[i] != Kind::Fluid && p.kind[i] != Kind::Inlet {
             *ai = VecD::<D>::zeros();
+            if E {
+                *dti = 0.0;
+            }
             return;
         }
+        let mut heat = HeatRow::new(p, i);
         let (xi, vi, rhoi, hi, fi) = (p.x[i], p.v[i], p.rho[i], p.h[i], p.f_gradh[i]);
         let mui = p.mu[i];
         let gi = gauge_of(gauge, p.phase[i]);
         let pri = fi * (p.p[i] - gi) / (rhoi * rhoi);
         let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
+        let kh = KernelAt::<K, D>::new(hi);
         let mut acc = VecD::<D>::zeros();
         for &j in ctx.nbrs.neighbors(i) {
             let j = j as usize;
@@ -48,7 +57,7 @@ where
                 continue;
             }
             let r = r2.sqrt();
-            let gwi = K::grad(&rij, r, hi);
+            let gwi = kh.grad(&rij, r);
             let (gwj, gw, hbar) = if grad_h {
                 let gwj = K::grad(&rij, r, hj);
                 (gwj, (gwi + gwj) * 0.5, 0.5 * (hi + hj))
@@ -58,6 +67,9 @@ where
             let mj = p.mass[j];
             let rhoj = p.rho[j];
             let vij = vi - p.v[j];
+            if E {
+                heat.add(p, terms, j, mj / rhoj, &vij, &gwi, rij.dot(&gwi), r2);
+            }
             let prj = p.f_gradh[j] * (p.p[j] - neighbour_gauge(gauge, gi, p.kind[j], p.phase[j])) / (rhoj * rhoj);
             acc -= (gwi * pri + gwj * prj) * mj;
             if use_av {
@@ -78,5 +90,8 @@ where
             }
         }
         *ai = acc + g;
+        if E {
+            *dti = if p.kind[i] == Kind::Fluid { heat.rate(ctx, terms, i) } else { 0.0 };
+        }
     });
 }

@@ -1,9 +1,11 @@
 //! The multiphase formulation of Hu & Adams (2006, J. Comput. Phys. 213, 844).
 use super::surface_tension::{gauge_of, neighbour_gauge};
+use super::heat::HeatRow;
 use super::viscosity::artificial_viscosity_monaghan1992;
 use super::{Ctx, ForceSwitches, MIN_ROWS};
+use crate::config::EnergyTerms;
 use crate::dim::{Dim, DimOps};
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, KernelAt};
 use crate::particles::Kind;
 use crate::{Real, VecD};
 use rayon::prelude::*;
@@ -22,10 +24,15 @@ where
             return;
         }
         let (xi, hi) = (p.x[i], p.h[i]);
-        let mut s = K::w(0.0, hi);
+        let kh = KernelAt::<K, D>::new(hi);
+        let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
+        let mut s = kh.w(0.0);
         for &j in ctx.nbrs.neighbors(i) {
-            let j = j as usize;
-            s += K::w(ctx.domain.min_image(xi - p.x[j]).norm(), hi);
+            let r2 = ctx.domain.min_image(xi - p.x[j as usize]).norm_squared();
+            // The Verlet skin's candidates would add W = 0.
+            if r2 < support2 {
+                s += kh.w(r2.sqrt());
+            }
         }
         *ri = p.mass[i] * s;
     });
@@ -38,24 +45,32 @@ where
 /// continuous across the interface. Wall neighbours enter with their extrapolated state
 /// (Adami et al. 2012) and their ghost velocity in the viscous term; Monaghan's Π_ij is added
 /// in the paper's mass form when switched on. `gauge` (per phase, may be empty) is subtracted
-/// from every pressure first.
-pub fn acceleration_hu_adams<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, gauge: &[Real], a: &mut [VecD<D>])
+/// from every pressure first. With `E` the same loop gathers the energy equation's pair sums
+/// into `dtemp` (dT/dt of fluid particles, zero elsewhere; [`HeatRow`]).
+pub fn acceleration_hu_adams<K: Kernel<D>, const D: usize, const E: bool>(ctx: &Ctx<D>, gauge: &[Real], terms: EnergyTerms, a: &mut [VecD<D>], dtemp: &mut [Real])
 where
     Dim<D>: DimOps,
 {
     let p = ctx.p;
     let ForceSwitches { av, use_av, no_slip, gravity: g } = ForceSwitches::of(ctx.cfg);
-    a.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ai)| {
+    a.par_iter_mut().zip(dtemp.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (ai, dti))| {
         // Inlet particles get theirs too (never applied): the first kick after one joins
         // the fluid then uses a real acceleration.
         if p.kind[i] != Kind::Fluid && p.kind[i] != Kind::Inlet {
             *ai = VecD::<D>::zeros();
+            if E {
+                *dti = 0.0;
+            }
             return;
         }
+        let mut heat = HeatRow::new(p, i);
         let gi = gauge_of(gauge, p.phase[i]);
         let (xi, vi, rhoi, pi, hi, mi) = (p.x[i], p.v[i], p.rho[i], p.p[i] - gi, p.h[i], p.mass[i]);
         let vol_i = mi / rhoi;
+        // Divisions are most of a pair's cost: 1/m_i per row, 1/r once per pair.
+        let inv_mi = 1.0 / mi;
         let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
+        let kh = KernelAt::<K, D>::new(hi);
         let mui = p.mu[i];
         let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
         let mut acc = VecD::<D>::zeros();
@@ -68,23 +83,34 @@ where
                 continue;
             }
             let r = r2.sqrt();
-            let dwdr = K::dw_dr(r, hi);
-            let gw = rij * (dwdr / r);
+            let dwdr = kh.dw_dr(r);
+            let dwdr_r = dwdr / r;
+            let gw = rij * dwdr_r;
             let rhoj = p.rho[j];
             let vol_j = p.mass[j] / rhoj;
+            if E {
+                heat.add(p, terms, j, vol_j, &(vi - p.v[j]), &gw, r * dwdr, r2);
+            }
             let w2 = vol_i * vol_i + vol_j * vol_j;
             let pj = p.p[j] - neighbour_gauge(gauge, gi, p.kind[j], p.phase[j]);
             let p_ij = (rhoj * pi + rhoi * pj) / (rhoi + rhoj);
-            acc -= gw * (w2 * p_ij / mi);
+            acc -= gw * (w2 * p_ij * inv_mi);
             let (vj, eta) = if p.kind[j] == Kind::Wall {
                 (if no_slip { Some(p.v_ghost[j]) } else { None }, mui)
             } else {
                 let muj = p.mu[j];
-                (Some(p.v[j]), if mui + muj > 0.0 { 2.0 * mui * muj / (mui + muj) } else { 0.0 })
+                let eta = if mui == muj {
+                    mui
+                } else if mui + muj > 0.0 {
+                    2.0 * mui * muj / (mui + muj)
+                } else {
+                    0.0
+                };
+                (Some(p.v[j]), eta)
             };
             if let Some(vj) = vj {
                 if eta > 0.0 {
-                    acc += (vi - vj) * (w2 * eta * dwdr / (r * mi));
+                    acc += (vi - vj) * (w2 * eta * dwdr_r * inv_mi);
                 }
             }
             if use_av {
@@ -95,5 +121,8 @@ where
             }
         }
         *ai = acc + g;
+        if E {
+            *dti = if p.kind[i] == Kind::Fluid { heat.rate(ctx, terms, i) } else { 0.0 };
+        }
     });
 }
