@@ -97,8 +97,11 @@ def plot_accuracy_cost(rows: Iterable[dict[str, Any]], ax: Any = None, cost: str
                 ax.annotate(str(res), (x, y), textcoords="offset points", xytext=(4, 3), fontsize=7, color=line.get_color())
     ax.set_xscale("log")
     ax.set_yscale("log")
-    for axis in (ax.xaxis, ax.yaxis):  # plain numbers at 1, 2, 5 of each decade: the minor labels would overlap
-        axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+    for axis, lim in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+        # plain numbers at 1, 2, 5 of each decade (the minor labels would overlap); over more
+        # than four decades at 1 of each only, or 1000 and 2000 run into each other
+        subs = (1.0, 2.0, 5.0) if math.log10(lim[1] / lim[0]) <= 4.0 else (1.0,)
+        axis.set_major_locator(LogLocator(base=10.0, subs=subs))
         axis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
         axis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(COSTS[cost])
