@@ -16,11 +16,22 @@ pub trait Kernel<const D: usize>: Copy + Send + Sync + 'static {
     /// Human-readable name.
     const NAME: &'static str;
     /// W(r, h).
-    fn w(r: Real, h: Real) -> Real;
+    #[inline(always)]
+    fn w(r: Real, h: Real) -> Real {
+        Self::NORM / powi_d::<D>(h) * Self::shape(r / h)
+    }
     /// ∂W/∂r.
-    fn dw_dr(r: Real, h: Real) -> Real;
+    #[inline(always)]
+    fn dw_dr(r: Real, h: Real) -> Real {
+        Self::NORM / (powi_d::<D>(h) * h) * Self::shape_dq(r / h)
+    }
     /// ∂W/∂h at fixed r (needed by the grad-h correction, paper eq 8).
-    fn dw_dh(r: Real, h: Real) -> Real;
+    #[inline(always)]
+    fn dw_dh(r: Real, h: Real) -> Real {
+        // W = σ h^-D f(r/h)  ⇒  ∂W/∂h = −σ h^-(D+1) (D f + q f')
+        let q = r / h;
+        -Self::NORM / (powi_d::<D>(h) * h) * (D as Real * Self::shape(q) + q * Self::shape_dq(q))
+    }
     /// ∇_i W(|r_ij|, h) for r_ij = x_i − x_j.
     #[inline(always)]
     fn grad(rij: &VecD<D>, r: Real, h: Real) -> VecD<D> {
@@ -158,20 +169,6 @@ macro_rules! radial_kernel {
             #[inline(always)]
             fn shape_dq(q: Real) -> Real {
                 Self::df(q)
-            }
-            #[inline(always)]
-            fn w(r: Real, h: Real) -> Real {
-                <Dim<D> as DimOps>::$norm / powi_d::<D>(h) * Self::f(r / h)
-            }
-            #[inline(always)]
-            fn dw_dr(r: Real, h: Real) -> Real {
-                <Dim<D> as DimOps>::$norm / (powi_d::<D>(h) * h) * Self::df(r / h)
-            }
-            #[inline(always)]
-            fn dw_dh(r: Real, h: Real) -> Real {
-                // W = σ h^-D f(r/h)  ⇒  ∂W/∂h = −σ h^-(D+1) (D f + q f')
-                let q = r / h;
-                -<Dim<D> as DimOps>::$norm / (powi_d::<D>(h) * h) * (D as Real * Self::f(q) + q * Self::df(q))
             }
         }
     };

@@ -1,5 +1,5 @@
 //! Energy equation (paper eq 3) and temperature-dependent properties.
-use super::{Ctx, MIN_ROWS};
+use super::{pair_harmonic_mean, Ctx, MIN_ROWS};
 use crate::config::{Config, EnergyTerms};
 use crate::particles::{Kind, Particles};
 use crate::{Real, VecD};
@@ -33,19 +33,11 @@ pub fn update_properties<const D: usize>(p: &mut Particles<D>, cfg: &Config<D>) 
 /// heat flux per unit volume (ρ_i c_p,i dT_i/dt += this):
 /// V_j · 4 k_i k_j/(k_i + k_j) · (T_i − T_j) · r_ij·∇_iW_ij/(r² + η²), V_j = m_j/ρ_j,
 /// η² = 0.01 h². The harmonic mean keeps the flux continuous where k jumps; the arithmetic
-/// mean leaves flux errors of order the jump (physics-references §7.1). Equal k (the bulk of
-/// every phase) skips the division: the mean is then 2k.
+/// mean leaves flux errors of order the jump (physics-references §7.1).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn conduction_cleary_monaghan1999(vol_j: Real, k_i: Real, k_j: Real, dt_ij: Real, r_dot_grad: Real, r2: Real, h: Real) -> Real {
-    let k_ij = if k_i == k_j {
-        2.0 * k_i
-    } else if k_i + k_j > 0.0 {
-        4.0 * k_i * k_j / (k_i + k_j)
-    } else {
-        0.0
-    };
-    vol_j * k_ij * dt_ij * r_dot_grad / (r2 + 0.01 * h * h)
+    vol_j * 2.0 * pair_harmonic_mean(k_i, k_j) * dt_ij * r_dot_grad / (r2 + 0.01 * h * h)
 }
 
 /// The energy equation's pair sums of one fluid particle, gathered inside the momentum pass

@@ -8,7 +8,7 @@ use crate::config::{ArtificialViscosity, Config, FluidProps, WallSlip};
 use crate::eos::Tait;
 use crate::neighbors::{Domain, NeighborList};
 use crate::particles::Particles;
-use crate::VecD;
+use crate::{Real, VecD};
 
 pub mod continuity;
 pub mod heat;
@@ -54,6 +54,19 @@ impl<const D: usize> ForceSwitches<D> {
     pub fn of(cfg: &Config<D>) -> Self {
         let av = cfg.artificial_viscosity;
         ForceSwitches { av, use_av: av.alpha > 0.0 || av.beta > 0.0, no_slip: cfg.wall_slip == WallSlip::NoSlip, gravity: cfg.gravity }
+    }
+}
+
+/// Harmonic mean 2ab/(a + b) of a pair's property (k, μ): continuous flux or stress where it
+/// jumps. Equal values (the bulk of every phase) skip the division; zero when both are zero.
+#[inline(always)]
+pub fn pair_harmonic_mean(a: Real, b: Real) -> Real {
+    if a == b {
+        a
+    } else if a + b > 0.0 {
+        2.0 * a * b / (a + b)
+    } else {
+        0.0
     }
 }
 

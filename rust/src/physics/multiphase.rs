@@ -2,7 +2,7 @@
 use super::surface_tension::{gauge_of, neighbour_gauge};
 use super::heat::HeatRow;
 use super::viscosity::artificial_viscosity_monaghan1992;
-use super::{Ctx, ForceSwitches, MIN_ROWS};
+use super::{pair_harmonic_mean, Ctx, ForceSwitches, MIN_ROWS};
 use crate::config::EnergyTerms;
 use crate::dim::{Dim, DimOps};
 use crate::kernel::{Kernel, KernelAt};
@@ -98,15 +98,7 @@ where
             let (vj, eta) = if p.kind[j] == Kind::Wall {
                 (if no_slip { Some(p.v_ghost[j]) } else { None }, mui)
             } else {
-                let muj = p.mu[j];
-                let eta = if mui == muj {
-                    mui
-                } else if mui + muj > 0.0 {
-                    2.0 * mui * muj / (mui + muj)
-                } else {
-                    0.0
-                };
-                (Some(p.v[j]), eta)
+                (Some(p.v[j]), pair_harmonic_mean(mui, p.mu[j]))
             };
             if let Some(vj) = vj {
                 if eta > 0.0 {
