@@ -44,11 +44,16 @@ def test_default_sound_speed_from_capillary_pressure_with_common_stiffness():
     sigma, radius = 2.0, 0.25
     scene = drop_scene(sigma=sigma, radius=radius)
     air, water = scene.config()["fluids"]
-    # every phase: rho c^2 = 225 sigma / R (the Laplace jump compresses by 0.44 %)
+    # ratio 1000, curvature averaged across the band by default: every phase has
+    # rho c^2 = 15^2 sigma / R (the Laplace jump compresses by 0.44 %)
     for f in (air, water):
         assert f["density"] * f["sound_speed"] ** 2 == pytest.approx(225 * sigma / radius)
     assert water["sound_speed"] == pytest.approx(15 * math.sqrt(sigma / (1000.0 * radius)))
     assert air["sound_speed"] == pytest.approx(15 * math.sqrt(sigma / (1.0 * radius)))
+    # eq 16's curvature as printed (ratio 1 by default, or asked for): 18^2 sigma / R
+    for scene in (drop_scene(rho_drop=1.0, sigma=sigma, radius=radius), drop_scene(sigma=sigma, radius=radius, curvature_passes=0)):
+        for f in scene.config()["fluids"]:
+            assert f["density"] * f["sound_speed"] ** 2 == pytest.approx(324 * sigma / radius)
 
 
 def test_velocity_scale_binds_the_heaviest_phase_when_larger():
@@ -71,7 +76,7 @@ def test_length_scale_overrides_disk_radius_and_is_needed_without_disk():
     with pytest.raises(ValueError, match="length_scale"):
         sq.config()
     sq.length_scale = 0.25
-    assert sq.config()["fluids"][0]["sound_speed"] == pytest.approx(30.0)
+    assert sq.config()["fluids"][0]["sound_speed"] == pytest.approx(36.0)  # 18 sqrt(1 / 0.25)
     # explicit sound speeds need no length scale
     sq.length_scale = None
     for f in sq.fluids:
@@ -189,8 +194,8 @@ def test_case_interface_and_two_phase_keys():
     cfg = scene.config()
     assert cfg["interfaces"] == [{"fluids": [0, 1], "tension": 0.5}]
     assert cfg["cfl"]["capillary"] == 0.2
-    # default sound speed: 15 sqrt(sigma / (rho R)) with R the disk radius
-    assert cfg["fluids"][0]["sound_speed"] == pytest.approx(15 * math.sqrt(0.5 / 0.25))
+    # default sound speed: 18 sqrt(sigma / (rho R)) with R the disk radius
+    assert cfg["fluids"][0]["sound_speed"] == pytest.approx(18 * math.sqrt(0.5 / 0.25))
 
 
 def test_case_round_trip_keeps_interfaces():
@@ -272,7 +277,7 @@ def test_case_without_disk_needs_length_scale():
         load_case_text(text, "drop.toml")
     assert err.value.line == line_of(text, "[simulation]")
     scene, _ = load_case_text(text.replace("dim = 2\n", "dim = 2\nlength_scale = 0.25\n"), "drop.toml")
-    assert scene.config()["fluids"][0]["sound_speed"] == pytest.approx(15 * math.sqrt(0.5 / 0.25))
+    assert scene.config()["fluids"][0]["sound_speed"] == pytest.approx(18 * math.sqrt(0.5 / 0.25))
 
 
 def test_square_droplet_case_is_small_and_two_phase():

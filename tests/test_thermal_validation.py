@@ -137,8 +137,9 @@ def test_simulation_prints_and_stores_dimensionless_groups(tmp_path, capsys):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="open (issue 4): the Lagrangian |u| and U_max errors are 22-37 % at 20 across "
-                   "(k1, k0.2; 'unequal' far more) and grow with the run length (docs/validation.md)")
+@pytest.mark.xfail(strict=True, reason="known limit: on moving particles the |u| and U_max errors are 22-37 % at 20 "
+                   "across (k1, k0.2; 'unequal' far more) and grow with the run length; the reference's Re = Ma = 0 "
+                   "flat-interface problem is validated on held particles (docs/validation.md)")
 @pytest.mark.parametrize("variant", ["k1", "k0.2", "unequal"])
 def test_pendse_esmaeeli_issue_tolerances(variant):
     row = run_pendse_esmaeeli(resolution=20, variant=variant)

@@ -64,8 +64,8 @@ def test_square_droplet_relaxes_to_a_circle():
 
 @pytest.mark.slow
 def test_square_droplet_paper_formulation():
-    # Measured (2026-12-15): dp error 2.1, 2.8, 3.5, 4.7 % at R0 = 10, 12, 15, 20 dx, within
-    # 0.3 % of Hu & Adams at this density ratio (docs/validation.md).
+    # Measured (2026-12-18, background 2 sigma / R0, capillary sound-speed factor 18): dp error
+    # 1.3, 0.4, 3.5, 3.5 % at R0 = 10, 12, 15, 20 dx; Hu & Adams 1.4, 0.7, 3.6, 3.8 %.
     row = v.run_square_droplet(COARSE, "ratio1")
     assert row["circularity"] < 0.02 and row["error"] < 0.05 and row["ke_ratio"] < 1e-3, row
 
@@ -108,6 +108,7 @@ def test_oscillating_droplet_period_and_decay():
     # limit; at La = 1000 viscosity lengthens the period by 13 %)
     assert row["error"] < 0.05, row
     assert row["damping_rate"] > 0 and row["decay"] < 1.0, row
+    assert row["density_variation"] < 0.01, row
 
 
 @pytest.mark.parametrize("variant", ["ratio1", "ratio1000/hu_adams"])
@@ -194,6 +195,9 @@ def test_square_droplet_fine(variant):
 @pytest.mark.slow
 @pytest.mark.parametrize("variant", ["ratio1", "ratio1/hu_adams"])
 def test_oscillating_droplet_fine(variant):
-    # measured errors vs resolution: docs/validation.md
+    # measured errors vs resolution: docs/validation.md. The density variation is the largest
+    # single-particle |rho/rho0 - 1| over the run: 0.92 / 0.93 % here (1.18-1.23 % with the
+    # capillary sound-speed factor 15 instead of 18)
     osc = v.run_oscillating_droplet(20, variant)
     assert osc["error"] < 0.05, osc
+    assert osc["density_variation"] < 0.01, osc

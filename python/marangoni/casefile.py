@@ -43,7 +43,8 @@ A case file holds one scene and its run options, in SI units::
     density = 1000.0         # [kg/m^3]
     viscosity = 1.0e-3       # dynamic [Pa s]
     sound_speed = 0.1        # [m/s] (default: 10 x velocity scale in the heaviest phase,
-                             # >= 15 sqrt(sigma / (rho R)) with an interface, and one
+                             # >= 18 sqrt(sigma / (rho R)) with an interface (15 with
+                             # curvature_passes > 0), and one
                              # rho c^2 for all phases; see marangoni.Scene)
     gamma = 7.0
     background_pressure = 0.0

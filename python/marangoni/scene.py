@@ -71,11 +71,19 @@ CURVATURE_PASSES_RATIO = 10.0
 #: Sound speed = SOUND_SPEED_FACTOR x velocity scale (Mach 0.1, density variation ~1 %).
 SOUND_SPEED_FACTOR = 10.0
 #: With an interface every phase gets rho c^2 >= CAPILLARY_SOUND_SPEED_FACTOR^2 sigma / R:
-#: the Laplace pressure sigma / R then compresses the drop by 1/225 = 0.44 %.  The factor 10
-#: of the velocity rule gives exactly 1 % at rest plus the start-up waves on top, above the
-#: 1 % target, and in the static-drop validation a softer fluid also disorders the
-#: particles near the interface (curvature 5-15 % high at R = 20 dx, docs/validation.md).
-CAPILLARY_SOUND_SPEED_FACTOR = 15.0
+#: the Laplace pressure sigma / R then compresses the drop by 1/324 = 0.31 %.  The factor 10
+#: of the velocity rule gives exactly 1 % at rest plus the start-up waves on top, and a
+#: softer fluid disorders the particles near the interface.  With eq 16's curvature as printed
+#: the largest single-particle deviation of a moving drop is an interface particle whose
+#: curvature is an outlier and whose neighbour has closed in; it falls as c^-1.9 and grows
+#: with R/dx: 1.2-1.35 % at 20-25 dx with 15, 0.92 % at 20 dx with 18 (the oscillating drop,
+#: docs/validation.md).
+CAPILLARY_SOUND_SPEED_FACTOR = 18.0
+#: The factor where the curvature is averaged across the band (``curvature_passes`` > 0, the
+#: default above :data:`CURVATURE_PASSES_RATIO`): the average removes those outliers, and 15
+#: keeps the density variation at 0.6-0.9 %, where 18 let the ratio-1000 static drop's
+#: spurious currents grow 8x (1.7 % density variation at 20 dx).
+CAPILLARY_SOUND_SPEED_FACTOR_AVERAGED = 15.0
 #: Fewest particles per radius of a drop (Disk or Cap region of a fluid with an interface, or a
 #: closed Box drop by the radius of its area or volume)
 #: before :class:`ResolutionWarning`: the static drop's Laplace error (Hu & Adams, ratio 1) is
@@ -487,10 +495,13 @@ class Scene:
         continuous where the phases meet at their reference density.  K is the smallest
         stiffness that keeps the density variation near 1 % (Morris, Fox & Zhu 1997) in
         every phase: ``c_heavy = 10 U`` in the heaviest phase (U the velocity scale) and,
-        with an interface, ``rho0_k c_k^2 >= 225 sigma_max / R`` in every phase, i.e.
-        ``c_k >= 15 sqrt(sigma / (rho0_k R))`` (:data:`CAPILLARY_SOUND_SPEED_FACTOR`: the
-        Laplace pressure compresses a phase by at most 0.44 %).  The heaviest phase thus
-        gets ``c = max(10 U, 15 sqrt(sigma / (rho_heavy R)))`` and a phase n times lighter a
+        with an interface, ``rho0_k c_k^2 >= F^2 sigma_max / R`` in every phase, i.e.
+        ``c_k >= F sqrt(sigma / (rho0_k R))`` with F = 18 where eq 16's curvature is used as
+        printed and 15 where it is averaged across the band (``curvature_passes`` > 0, the
+        default at density ratios above 10): :data:`CAPILLARY_SOUND_SPEED_FACTOR`,
+        :data:`CAPILLARY_SOUND_SPEED_FACTOR_AVERAGED`; the Laplace pressure then compresses a
+        phase by at most 0.31 / 0.44 %.  The heaviest phase thus
+        gets ``c = max(10 U, F sqrt(sigma / (rho_heavy R)))`` and a phase n times lighter a
         sound speed sqrt(n) times larger.  Using rho_min in the capillary term for the
         heaviest phase as well would make the light phase sqrt(rho_max/rho_min) times
         stiffer than needed (32x smaller time steps at ratio 1000).  See
@@ -1147,15 +1158,21 @@ class Scene:
 
     def stiffness(self, lat: _Lattice | None = None) -> float:
         """Common rho0 c0^2 [Pa] of the fluids with a default sound speed (see the class
-        docstring): max(rho_heavy (10 U)^2, 225 sigma_max / R)."""
+        docstring): max(rho_heavy (10 U)^2, F^2 sigma_max / R), F = :meth:`capillary_sound_speed_factor`."""
         lat = lat if lat is not None else self._lattice()
         scale = self._velocity_scale(lat)
         heavy = max(f.density for f in self.fluids)
         k = heavy * (SOUND_SPEED_FACTOR * scale) ** 2
         if self.interfaces:
             sigma = max(i.tension for i in self.interfaces)
-            k = max(k, CAPILLARY_SOUND_SPEED_FACTOR**2 * sigma / self.capillary_length())
+            k = max(k, self.capillary_sound_speed_factor() ** 2 * sigma / self.capillary_length())
         return k
+
+    def capillary_sound_speed_factor(self) -> float:
+        """F of the capillary sound speed c >= F sqrt(sigma / (rho R)): 18 with eq 16's
+        curvature as printed, 15 where it is averaged across the band (see the class docstring)."""
+        averaged = self.resolved_curvature_passes(self.fluids) > 0
+        return CAPILLARY_SOUND_SPEED_FACTOR_AVERAGED if averaged else CAPILLARY_SOUND_SPEED_FACTOR
 
     def resolved_fluids(self, lat: _Lattice | None = None) -> list[Fluid]:
         """The fluids with every default (sound speed) filled in.
@@ -1163,7 +1180,7 @@ class Scene:
         A fluid without ``sound_speed`` gets ``c_k = sqrt(K / rho0_k)`` with the common
         stiffness K of :meth:`stiffness`, so all such phases share rho0 c0^2 (and the Tait B
         when their gammas agree): the heaviest phase gets ``10 x`` the velocity scale (or
-        ``15 sqrt(sigma / (rho_heavy R))`` with an interface, if larger), lighter ones more.
+        ``F sqrt(sigma / (rho_heavy R))`` with an interface, if larger), lighter ones more.
         """
         lat = lat if lat is not None else self._lattice()
         out = []

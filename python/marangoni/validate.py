@@ -578,7 +578,11 @@ def run_static_droplet(resolution: int = 15, variant: str = "ratio1", threads: i
 #: §3.2).  mu = 0.1: La = sigma rho (2 R_eq) / mu^2 = 56, strongly damped relaxation.
 #: t_end = 2 (2.5 viscous times R_eq^2 / nu): at t = 1 the kinetic energy was still 1.1e-3 of
 #: its peak at R0 = 12 dx (0.45e-3 at t = 2).
-SQUARE = {"mu": 0.1, "t_end": 2.0, "samples": 100}
+#: ``background``: both phases' background pressure in sigma / R0.  The drop moves, then comes to
+#: rest.  At 1 sigma / R0 the dp error rose with resolution and with the sound speed (4.9 /
+#: 5.2 / 5.6 % at 20 dx with the capillary factors 15 / 17 / 20); with the factor 18, 2 gives
+#: 0.4-3.8 % and 4 gives 0.8-4.7 % at 10-20 dx (docs/validation.md).
+SQUARE = {"mu": 0.1, "t_end": 2.0, "samples": 100, "background": 2.0}
 
 
 def run_square_droplet(resolution: int = 15, variant: str = "ratio1", threads: int = 0, t_end: float | None = None,
@@ -593,7 +597,8 @@ def run_square_droplet(resolution: int = 15, variant: str = "ratio1", threads: i
     mu = SQUARE["mu"]
     gauge = uses_gauge(variant)
     scene = _two_phase_scene(resolution, ratio, form, threads, Box([0.5 - R0, 0.5 - R0], [0.5 + R0, 0.5 + R0]),
-                             mu=(mu, mu), length_scale=r_eq, laplace_gauge=gauge)
+                             mu=(mu, mu), length_scale=r_eq, laplace_gauge=gauge,
+                             background_pressure=SQUARE["background"] * sigma / R0)
     sim = scene.build()
     core = sim.core
     t_end = t_end if t_end is not None else SQUARE["t_end"]
