@@ -54,6 +54,9 @@ def test_default_sound_speed_from_capillary_pressure_with_common_stiffness():
     for scene in (drop_scene(rho_drop=1.0, sigma=sigma, radius=radius), drop_scene(sigma=sigma, radius=radius, curvature_passes=0)):
         for f in scene.config()["fluids"]:
             assert f["density"] * f["sound_speed"] ** 2 == pytest.approx(324 * sigma / radius)
+    # the band average asked for at ratio 1: back to 15^2
+    for f in drop_scene(rho_drop=1.0, sigma=sigma, radius=radius, curvature_passes=3).config()["fluids"]:
+        assert f["density"] * f["sound_speed"] ** 2 == pytest.approx(225 * sigma / radius)
 
 
 def test_velocity_scale_binds_the_heaviest_phase_when_larger():

@@ -148,7 +148,8 @@ def test_pendse_esmaeeli_issue_tolerances(variant):
 
 @pytest.mark.slow
 def test_drop_migration_issue_tolerance_at_the_larger_box():
-    # measured: U/U_2D = 1.001 (box 10 R) and 0.971 (6 R) at R = 12 dx with the gauge;
+    # measured: U/U_2D = 1.002 (box 10 R; 1.001 with the capillary sound-speed factor 15) and
+    # 0.971 (6 R, factor 15) at R = 12 dx with the gauge;
     # 0.78 without it (docs/validation.md)
     row = run_drop_migration(resolution=12, variant="box10/gauge")
     assert row["error"] < 0.10, row

@@ -164,7 +164,7 @@ def test_interface_fields_are_written(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("variant", ["ratio1", "ratio1/hu_adams", "ratio1000/hu_adams"])
 def test_static_droplet_3_percent_at_20_across(variant):
-    # measured (Laplace start; background 4 sigma/R at ratio 1): paper 1.30 %, hu_adams 1.11 %,
+    # measured (Laplace start; background 4 sigma/R at ratio 1): paper 1.24 %, hu_adams 0.76 %,
     # ratio 1000 / hu_adams (band-averaged curvature) 1.36 % (docs/validation.md)
     row = v.run_static_droplet(20, variant)
     assert row["error"] < 0.03, row
@@ -174,11 +174,11 @@ def test_static_droplet_3_percent_at_20_across(variant):
 @pytest.mark.slow
 @pytest.mark.parametrize("variant", ["ratio1", "ratio1/hu_adams", "ratio1000/hu_adams"])
 def test_static_droplet_error_falls_with_resolution(variant):
-    # Measured (Laplace start): dp error paper 1.94 / 1.09 / 1.30 %, Hu & Adams 2.15 / 1.21 /
-    # 1.11 %, ratio 1000 (band-averaged curvature) 2.66 / 0.79 / 1.36 % at 10 / 15 / 20 dx;
-    # at 20 dx it is the curvature's own (kappa_eff R = 0.988-0.991). What the discretisation
-    # must do is converge its pressure-CSF balance: |dp - sigma kappa_eff| / (sigma / R) =
-    # 2.11 -> 0.12 % (paper), 2.28 -> 0.02 % (Hu & Adams), 2.59 -> 0.50 % (1000).
+    # Measured (Laplace start): dp error paper 1.98 / 0.93 / 1.24 %, Hu & Adams 2.12 / 1.01 /
+    # 0.76 %, ratio 1000 (band-averaged curvature) 2.66 / 0.79 / 1.36 % at 10 / 15 / 20 dx;
+    # at 20 dx it is mostly the curvature's own (kappa_eff R = 0.987-0.991). What the
+    # discretisation must do is converge its pressure-CSF balance: |dp - sigma kappa_eff| /
+    # (sigma / R) = 2.11 -> 0.18 % (paper), 2.23 -> 0.14 % (Hu & Adams), 2.59 -> 0.50 % (1000).
     coarse, fine = (v.run_static_droplet(r, variant) for r in (10, 20))
     assert fine["error"] < coarse["error"], (coarse["error"], fine["error"])
     assert fine["balance_error"] < 0.5 * coarse["balance_error"], (coarse["balance_error"], fine["balance_error"])
@@ -196,8 +196,9 @@ def test_square_droplet_fine(variant):
 @pytest.mark.parametrize("variant", ["ratio1", "ratio1/hu_adams"])
 def test_oscillating_droplet_fine(variant):
     # measured errors vs resolution: docs/validation.md. The density variation is the largest
-    # single-particle |rho/rho0 - 1| over the run: 0.92 / 0.93 % here (1.18-1.23 % with the
-    # capillary sound-speed factor 15 instead of 18)
+    # single-particle |rho/rho0 - 1| over the run: 0.93 / 0.92 % here (paper / Hu & Adams;
+    # 1.18-1.23 % with the capillary sound-speed factor 15 instead of 18). A single-particle
+    # extreme: its margin, 7 %, is the smallest of these tests.
     osc = v.run_oscillating_droplet(20, variant)
     assert osc["error"] < 0.05, osc
     assert osc["density_variation"] < 0.01, osc

@@ -368,7 +368,8 @@ FORMULATION_NAMES = ("paper", "hu_adams")
 #: Background pressure of both phases, in units of sigma / R: keeps the outer phase's pressure
 #: positive next to the interface, which the CSF force pulls on; it lowers the spurious
 #: speed about 3x at R = 12-20 dx (docs/validation.md).  Moving drops keep it low: a pressure
-#: level resists the flow of a deforming arrangement (docs/physics.md, Laplace gauge).
+#: level resists the flow of a deforming arrangement (docs/physics.md, Laplace gauge).  Drops
+#: that end at rest take more: the static drop STATIC_BACKGROUND_PRESSURE, the square SQUARE.
 SURFACE_BACKGROUND_PRESSURE = 1.0
 #: The static drop's, per density ratio: at rest a higher level only orders the particles.
 #: Ratio 1, 4 sigma / R: dp error 2.3 / 1.9 / 1.3 / 0.07 % at 10 / 12 / 15 / 20 dx (1 sigma / R:
