@@ -1,7 +1,7 @@
 """Kill test (issue 22, item 5): a case run as a subprocess is killed with SIGKILL at seeded
 random moments (several, so that some land while a snapshot or the XDMF sidecar is being
 written: the run writes one every 8 steps), then the file must open, ``--restart`` must
-continue it to t_end, and the end state must match the uninterrupted run's."""
+continue it to t_end, and the end state must equal the uninterrupted run's bit for bit."""
 
 from __future__ import annotations
 
@@ -23,18 +23,6 @@ pytest.importorskip("marangoni._core")
 CASE = "poiseuille"
 T_END = "0.06"  # 240 steps
 EVERY = "0.002"  # a snapshot every 8 steps
-DX = 3.5e-5
-#: Bound on the end-state position difference from the uninterrupted run, in dx. A continued
-#: run is not bit-identical: its first step recomputes the accelerations from the full-step
-#: velocity where the straight run kicks with the half-step ones (docs/reliability.md).
-#: Measured here (seed 22, three kills, 1 thread): at most 5.7e-8 dx in position and 1.7e-6
-#: of the largest speed in velocity; the bounds leave a factor of ~20 above that. A lost
-#: field (density, h, velocity) or a restart from the wrong snapshot is orders above them.
-POSITION_BOUND = 1e-6
-#: The same for velocity, relative to the largest speed.
-VELOCITY_BOUND = 3e-5
-
-
 def _cmd(out: Path, *extra: str) -> list[str]:
     return [sys.executable, "-m", "marangoni", "run", CASE, "--out", str(out), "--t-end", T_END,
             "--every", EVERY, "--threads", "1", "--quiet", *extra]
@@ -58,7 +46,6 @@ def test_sigkill_at_random_moments_leaves_a_file_that_restarts_to_the_same_end(t
     subprocess.run(_cmd(ref_dir), env=_env(), check=True, capture_output=True, timeout=120)
     ref = _end_state(ref_dir)
     rng = random.Random(22)
-    worst = (0.0, 0.0)
     killed_mid_run = 0
     for k in range(3):
         out = tmp_path / f"killed{k}"
@@ -85,10 +72,8 @@ def test_sigkill_at_random_moments_leaves_a_file_that_restarts_to_the_same_end(t
         assert done.returncode == 0, done.stderr
         end = _end_state(out)
         assert end.step == ref.step
-        dpos = np.abs(end["position"] - ref["position"]).max() / DX
-        dvel = np.abs(end["velocity"] - ref["velocity"]).max() / np.abs(ref["velocity"]).max()
-        worst = (max(worst[0], dpos), max(worst[1], dvel))
-        print(f"kill {k}: killed at t = {run.times[-1]:.4g} s ({len(run)} snapshots), {dpos:.3g} dx, {dvel:.3g}")
-    print(f"kill test: worst end-state difference {worst[0]:.3g} dx, {worst[1]:.3g} of max |v|")
+        # The snapshot's checkpoint holds everything the next step reads: bit for bit.
+        differing = [name for name in ref if not np.array_equal(end[name], ref[name], equal_nan=True)]
+        print(f"kill {k}: killed at t = {run.times[-1]:.4g} s ({len(run)} snapshots), fields differing: {differing}")
+        assert not differing, differing
     assert killed_mid_run >= 2  # the kills interrupted the run, not a finished one
-    assert worst[0] < POSITION_BOUND and worst[1] < VELOCITY_BOUND, worst

@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 
 import marangoni as mg
-from conftest import square_drop_scene as _drop
+from conftest import square_drop_scene
+
+
+def _drop(threads: int = 0) -> mg.Scene:
+    scene = square_drop_scene()
+    scene.threads = threads
+    return scene
 
 
 @pytest.fixture
@@ -15,29 +21,65 @@ def core():
     return pytest.importorskip("marangoni._core")
 
 
-def test_resume_continues_a_run_to_round_off(core, tmp_path):
+def _same_state(a: mg.Simulation, b: mg.Simulation) -> list[str]:
+    """Names of the engine fields (memory order, checkpoint()) in which two runs differ."""
+    ca, cb = a.core.checkpoint(), b.core.checkpoint()
+    bad = [k for k in ca["fields"] if not np.array_equal(ca["fields"][k], cb["fields"][k], equal_nan=True)]
+    return bad + ([] if np.array_equal(ca["x_built"], cb["x_built"]) else ["x_built"])
+
+
+def test_resume_continues_a_run_bit_for_bit_on_another_thread_count(core, tmp_path):
     out = tmp_path / "run.h5"
-    first = _drop().build()
+    first = _drop(threads=1).build()
     first.run(0.1, every=0.05, output=out, progress=False)
-    straight = _drop().build()
+    straight = _drop(threads=1).build()
     straight.run(0.2, every=0.05, progress=False)
 
-    again = _drop().build()
+    again = _drop(threads=2).build()
     assert again.resume(out) == pytest.approx(0.1)
     assert again.step_count == first.step_count
     again.run(0.2, every=0.05, output=out, progress=False)
-    # Same dt sequence. The continued run's first kick uses accelerations recomputed from the
-    # full-step velocity where the straight run had those of the half-step one (leapfrog), a
-    # viscous-term difference of order the step's own velocity change: 2.6e-6 dx here after
-    # 52 steps. A lost field (density, h, velocity) would put it at 1e-2 dx or more.
     assert again.step_count == straight.step_count
-    dx = 0.025
-    assert np.abs(again.positions - straight.positions).max() < 1e-4 * dx
-    v = np.abs(straight.velocities).max()
-    assert np.abs(again.velocities - straight.velocities).max() < 1e-3 * v
+    assert _same_state(again, straight) == []
     run = mg.load(out)
     assert np.allclose(run.times, [0.0, 0.05, 0.1, 0.15, 0.2])
     assert list(run.diagnostics["time"]) == pytest.approx(list(run.times))
+
+
+def test_a_file_without_checkpoints_continues_to_round_off(core, tmp_path):
+    out = tmp_path / "run.h5"
+    _drop().build().run(0.1, every=0.05, output=out, progress=False)
+    with h5py.File(out, "a") as f:  # what a file written before checkpoints holds
+        del f["checkpoints"]
+    straight = _drop().build()
+    straight.run(0.2, every=0.05, progress=False)
+    again = _drop().build()
+    again.resume(out)
+    again.run(0.2, every=0.05, output=out, progress=False)
+    # Same dt sequence. The first kick uses accelerations recomputed from the full-step
+    # velocity where the straight run had those of the half-step one (leapfrog): 2.6e-6 dx
+    # after 52 steps. A lost field (density, h, velocity) would put it at 1e-2 dx or more.
+    assert again.step_count == straight.step_count
+    assert np.abs(again.positions - straight.positions).max() < 1e-4 * 0.025
+    assert np.abs(again.velocities - straight.velocities).max() < 1e-3 * np.abs(straight.velocities).max()
+
+
+def test_a_checkpoint_of_another_scene_is_refused(core, tmp_path):
+    sim = _drop().build()
+    sim.run(0.01, progress=False)
+    c = sim.core.checkpoint()
+    other = _drop().build()
+    bad_ids = dict(c, fields=dict(c["fields"], id=np.zeros_like(c["fields"]["id"])))
+    with pytest.raises(ValueError, match=r"checkpoint\.id\[1\].*permutation"):
+        other.core.restore(bad_ids)
+    missing = dict(c, fields={k: v for k, v in c["fields"].items() if k != "mass"})
+    with pytest.raises(ValueError, match=r"checkpoint\.mass.*missing"):
+        other.core.restore(missing)
+    short = dict(c, fields={k: v[:-1] for k, v in c["fields"].items()})
+    with pytest.raises(ValueError, match=r"checkpoint\.\w+.*values"):
+        other.core.restore(short)
+    other.core.restore(c)  # the refusals changed nothing; the good one is taken
+    assert _same_state(other, sim) == []
 
 
 def test_resume_drops_a_failed_snapshot(core, tmp_path):
@@ -62,7 +104,7 @@ def test_resume_refuses_another_scene(core, tmp_path):
     out = tmp_path / "run.h5"
     _drop().build().run(0.02, output=out, progress=False)
     with pytest.raises(ValueError, match="different configuration.*interfaces"):
-        _drop(sigma=0.03).build().resume(out)
+        square_drop_scene(sigma=0.03).build().resume(out)
     with pytest.raises(FileNotFoundError, match="no run file"):
         _drop().build().resume(tmp_path / "missing.h5")
     with h5py.File(out, "a") as f:
@@ -156,28 +198,12 @@ def test_resume_takes_up_the_buffers(core, tmp_path, thermal):
     assert again.core.mass_balance()["injected"] == pytest.approx(first.core.mass_balance()["injected"], rel=1e-12)
     again.run(0.06, every=0.015, output=out, progress=False)
     assert again.step_count == straight.step_count
-    # particles crossed the planes after the restart just as in the straight run (a spawn may
-    # take another free reserve slot, so compare the sets, not the slots)
-    assert np.array_equal(np.bincount(again.kind, minlength=5), np.bincount(straight.kind, minlength=5))
     a, b = again.core.mass_balance(), straight.core.mass_balance()
     for key in ("injected", "removed", "fluid"):
-        assert a[key] == pytest.approx(b[key], rel=1e-12), key
+        assert a[key] == b[key], key
     assert abs(a["residual"]) <= 1e-12 * a["injected"]
-    # The first step after the restart takes its accelerations, and from them its dt, from
-    # the full-step velocity; in this start-up flow the inlet corner amplifies that (median
-    # 3e-4 dx after 140 steps, against 1.4e-5 dx in the same channel made periodic), and a
-    # particle that crosses the inlet plane a step apart shifts its spawned copy by one step
-    # of inflow, U dt = 0.022 dx. Measured: at most 0.011 dx. Restored without the kinds the
-    # particles end up 0.29 dx apart (median); without the outlet memory the outlet takes 8
-    # particles fewer (the counts above).
-    dx = 1e-4
-    pa, pb = again.positions[again.kind == 0], straight.positions[straight.kind == 0]
-    va, vb = again.velocities[again.kind == 0], straight.velocities[straight.kind == 0]
-    dist = np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2)
-    nearest = dist.argmin(axis=1)
-    assert dist.min(axis=1).max() < 0.05 * dx
-    assert np.median(dist.min(axis=1)) < 1e-3 * dx
-    assert abs(va[:, 0].mean() - vb[:, 0].mean()) < 1e-3 * 0.01
+    # The checkpoint holds the slots' kinds and the reserve's order: the same slots, bit for bit.
+    assert _same_state(again, straight) == []
 
 
 def test_a_refused_or_incomplete_snapshot_leaves_the_file_as_it_was(core, tmp_path):
@@ -324,8 +350,9 @@ def test_a_grown_reserve_is_written_read_plotted_and_continued(core, tmp_path, c
     assert np.array_equal(np.bincount(again.kind, minlength=5), np.bincount(straight.kind, minlength=5))
     a, b = again.core.mass_balance(), straight.core.mass_balance()
     for key in ("injected", "removed", "fluid"):
-        assert a[key] == pytest.approx(b[key], rel=1e-12), key
+        assert a[key] == b[key], key
     assert len(mg.load(out).frame(-1)["position"]) == again.n_particles
+    assert _same_state(again, straight) == []
 
 
 def test_a_snapshot_larger_than_a_scene_without_buffers_is_refused(core, tmp_path):

@@ -15,6 +15,11 @@ Layout of one run file (DESIGN §6)::
                                 attrs: time, step, failed, run_state (JSON: the
                                 engine's buffer mass counters and outlet memory, for
                                 Simulation.resume)
+    /checkpoints/NNNNNN/        the engine's exact state at that snapshot, for a bit-for-bit
+                                Simulation.resume: fields/<name> (every particle field in
+                                the engine's memory order, float64, gzip), x_built (the
+                                Verlet list's build positions); attrs: time, step,
+                                list_radius, since_sort, rebuilds, rates_valid
     /diagnostics/<name>         1-D, one entry per written step: step, time, dt,
                                 kinetic_energy, max_speed, density_variation,
                                 binding_limit (string); droplet_count when tracking;
@@ -180,9 +185,11 @@ class RunWriter:
         return step_name(step) in self._f["steps"]
 
     def write_frame(self, step: int, time: float, fields: Mapping[str, np.ndarray], *, failed: bool = False,
-                    run_state: Mapping[str, Any] | None = None) -> str:
+                    run_state: Mapping[str, Any] | None = None, checkpoint: Mapping[str, Any] | None = None) -> str:
         """Write one snapshot (replacing an earlier one of the same step); returns its group path.
-        ``run_state`` (the engine's non-field state, for a continued run) is stored as JSON.
+        ``run_state`` (the engine's non-field state, for a continued run) is stored as JSON,
+        ``checkpoint`` (the engine's ``checkpoint()``) under ``/checkpoints``, before the
+        snapshot, so a snapshot that is there has its checkpoint.
         The particle count may differ from ``/meta``'s ``n_particles`` (the count at the
         start): an inflow reserve grows between steps; every field holds the snapshot's count."""
         arrays: dict[str, np.ndarray] = {}
@@ -200,6 +207,8 @@ class RunWriter:
         name = step_name(step)
         if name in steps:
             del steps[name]
+        if checkpoint is not None:
+            _write_checkpoint(self._f.require_group("checkpoints"), name, checkpoint)
         g = steps.create_group(name)
         g.attrs["time"] = float(time)
         g.attrs["step"] = int(step)
@@ -288,6 +297,35 @@ class RunWriter:
         self._f.flush()
 
 
+#: Scalars of an engine checkpoint, stored as attributes.
+CHECKPOINT_SCALARS = ("time", "step", "list_radius", "since_sort", "rebuilds", "rates_valid")
+
+
+def _write_checkpoint(group: h5py.Group, name: str, c: Mapping[str, Any]) -> None:
+    if name in group:
+        del group[name]
+    g = group.create_group(name)
+    for key in CHECKPOINT_SCALARS:
+        g.attrs[key] = c[key]
+    fields = g.create_group("fields")
+    arrays = [(fields, k, np.asarray(v)) for k, v in c["fields"].items()] + [(g, "x_built", np.asarray(c["x_built"]))]
+    for parent, key, arr in arrays:
+        # Most columns are constant or smooth (mass, kind, phase, wall fields): shuffle + gzip 1
+        # halves the state at a few ms per 10^4 particles.
+        packed = {"compression": "gzip", "compression_opts": 1, "shuffle": True} if arr.size else {}
+        parent.create_dataset(key, data=arr, **packed)
+
+
+def read_checkpoint(g: h5py.Group) -> dict[str, Any]:
+    """An engine checkpoint as written by :meth:`RunWriter.write_frame` (for ``core.restore``)."""
+    out: dict[str, Any] = {k: g.attrs[k].item() if isinstance(g.attrs[k], np.generic) else g.attrs[k] for k in CHECKPOINT_SCALARS}
+    out["rates_valid"] = bool(out["rates_valid"])
+    out["step"], out["since_sort"], out["rebuilds"] = int(out["step"]), int(out["since_sort"]), int(out["rebuilds"])
+    out["fields"] = {k: np.asarray(g["fields"][k], dtype=np.float64) for k in g["fields"]}
+    out["x_built"] = np.asarray(g["x_built"], dtype=np.float64)
+    return out
+
+
 def _diag_length(d: h5py.Group) -> int:
     return max((d[k].shape[0] for k in d if isinstance(d[k], h5py.Dataset)), default=0)
 
@@ -306,6 +344,9 @@ class ResumePoint:
     #: ``step``, and the tracker's memory (``contacts``: pairs that ever touched, ``on_wall``:
     #: ids that ever touched the wall, ``next_id``), for DropletTracker.seed.
     droplets: dict[str, Any] | None = None
+    #: The engine's checkpoint at ``step`` (None in files from before 2026-12-20): with it the
+    #: continued run is bit-identical to the uninterrupted one.
+    checkpoint: dict[str, Any] | None = None
 
 
 #: Keys that may change between a run and its continuation: they do not change the physics.
@@ -416,11 +457,16 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
         if n_snap != n_particles and not (grows and n_snap > n_particles):
             raise ValueError(f"{path}: n_particles: the snapshot at step {step} has {n_snap}, this scene has "
                              f"{n_particles}" + (" (only an inflow reserve may grow)" if n_snap > n_particles else ""))
-        point = ResumePoint(step, time, fields, len(dropped), run_state, droplets)
+        cps = f.get("checkpoints")
+        checkpoint = read_checkpoint(cps[good[-1]]) if cps is not None and good[-1] in cps else None
+        point = ResumePoint(step, time, fields, len(dropped), run_state, droplets, checkpoint)
         if check is not None:
             check(point)
         for n in dropped:
             del steps[n]
+        if cps is not None:  # later ones, and any a crash left without their snapshot
+            for n in [n for n in cps if n not in steps or int(n) > step]:
+                del cps[n]
         if diag is not None and "step" in diag:
             _keep_rows(diag, int(np.count_nonzero(np.asarray(diag["step"]) <= step)))
         if droplets is not None:

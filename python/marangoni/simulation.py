@@ -178,8 +178,10 @@ class Simulation:
         mass, h, pressure and temperature are taken from the snapshot and the clock is set to its
         time and step; snapshots after it (a failed one, an incomplete one a crash left, any
         later) and their diagnostics rows are removed, after every check has passed.  A following :meth:`run` with ``output=path`` appends.
-        The continued run is the same to round-off, not bit for bit: its first step
-        recomputes the accelerations from the full-step velocity.  A droplet tracker
+        The snapshot's engine checkpoint (every particle field in memory order, the
+        last step's rates and the neighbour list's memory) makes the continued run
+        bit-identical to the uninterrupted one, on any thread count; a file from before
+        checkpoints continues to round-off.  A droplet tracker
         (:meth:`track_droplets`, set up before this call) takes up the ids the file recorded
         at that snapshot (a run that did not track starts its ids at 0); inlet/outlet buffers take up their particles' kinds, mass counters
         and outlet memory (the snapshot's ``run_state``).  A run whose inlet outgrew its
@@ -221,16 +223,19 @@ class Simulation:
         if grown > 0:  # the inlet outgrew its reserve: start the engine with the grown reserve
             self.config["reserve"] = int(self.config.get("reserve", 0)) + grown
             self._core = core_module().Simulation(self.config, self._core_particles)
-        if buffers:
-            self._core.set_field("kind", np.asarray(point.fields["kind"], dtype=np.float64))
-            self._core.set_field("phase", np.asarray(point.fields["phase"], dtype=np.float64))
-        for name in ("position", "velocity", "density", "mass", "h", "pressure", *(("temperature",) if energy else ())):
-            self._core.set_field(name, np.asarray(point.fields[name], dtype=np.float64))
         if point.run_state is not None:
             state = dict(point.run_state)
             state["outlet_history"] = [tuple(x) for x in state.get("outlet_history") or []]  # JSON made them lists
             self._core.set_run_state(state)
-        self._core.set_clock(point.time, point.step)
+        if point.checkpoint is not None:
+            self._core.restore(point.checkpoint)
+        else:  # a file from before checkpoints: the fields, to round-off
+            if buffers:
+                self._core.set_field("kind", np.asarray(point.fields["kind"], dtype=np.float64))
+                self._core.set_field("phase", np.asarray(point.fields["phase"], dtype=np.float64))
+            for name in ("position", "velocity", "density", "mass", "h", "pressure", *(("temperature",) if energy else ())):
+                self._core.set_field(name, np.asarray(point.fields[name], dtype=np.float64))
+            self._core.set_clock(point.time, point.step)
         self._resumed_at = point.time
         self._outputs.add(path.resolve())
         if point.dropped:
@@ -666,7 +671,8 @@ class Simulation:
         self.history.append(row)
         if writer is not None:
             state = self._core.run_state() if hasattr(self._core, "run_state") else None
-            writer.write_frame(self.step_count, self.time, self.snapshot(), run_state=state)
+            checkpoint = self._core.checkpoint() if hasattr(self._core, "checkpoint") else None
+            writer.write_frame(self.step_count, self.time, self.snapshot(), run_state=state, checkpoint=checkpoint)
             writer.append_diagnostics(row)
             if found is not None:
                 names = self.fluid_names

@@ -47,4 +47,4 @@ pub use config::{Config, FluidProps, KernelKind, SmoothingMode, WallSlip};
 pub use dim::{Dim, DimOps};
 pub use error::{Result, SphError};
 pub use particles::{Kind, Particles};
-pub use simulation::{RunState, Simulation};
+pub use simulation::{Checkpoint, RunState, Simulation};

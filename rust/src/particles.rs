@@ -70,6 +70,84 @@ impl Kind {
     }
 }
 
+/// A per-particle value as plain reals, for checkpoints: exact both ways, since every field is
+/// a `Real`, a vector of them, an index below 2^32 or a small code.
+pub trait AsReals: Copy {
+    /// Reals per value.
+    const WIDTH: usize;
+    /// Append the value's reals to `out`.
+    fn put(&self, out: &mut Vec<Real>);
+    /// The value from `WIDTH` reals (None: not a value of this type).
+    fn take(s: &[Real]) -> Option<Self>;
+}
+
+impl AsReals for Real {
+    const WIDTH: usize = 1;
+    fn put(&self, out: &mut Vec<Real>) {
+        out.push(*self);
+    }
+    fn take(s: &[Real]) -> Option<Self> {
+        Some(s[0])
+    }
+}
+
+impl AsReals for u32 {
+    const WIDTH: usize = 1;
+    fn put(&self, out: &mut Vec<Real>) {
+        out.push(*self as Real);
+    }
+    fn take(s: &[Real]) -> Option<Self> {
+        (s[0] >= 0.0 && s[0] <= u32::MAX as Real && s[0].fract() == 0.0).then_some(s[0] as u32)
+    }
+}
+
+impl AsReals for Kind {
+    const WIDTH: usize = 1;
+    fn put(&self, out: &mut Vec<Real>) {
+        out.push(*self as u8 as Real);
+    }
+    fn take(s: &[Real]) -> Option<Self> {
+        u32::take(s).and_then(|c| u8::try_from(c).ok()).and_then(Kind::from_code)
+    }
+}
+
+impl AsReals for WallThermal {
+    const WIDTH: usize = 1;
+    fn put(&self, out: &mut Vec<Real>) {
+        out.push(*self as u8 as Real);
+    }
+    fn take(s: &[Real]) -> Option<Self> {
+        u32::take(s).and_then(|c| u8::try_from(c).ok()).and_then(WallThermal::from_code)
+    }
+}
+
+impl<const D: usize> AsReals for VecD<D> {
+    const WIDTH: usize = D;
+    fn put(&self, out: &mut Vec<Real>) {
+        out.extend(self.iter().copied());
+    }
+    fn take(s: &[Real]) -> Option<Self> {
+        Some(VecD::<D>::from_column_slice(&s[..D]))
+    }
+}
+
+fn to_reals<T: AsReals>(v: &[T]) -> Vec<Real> {
+    let mut out = Vec::with_capacity(v.len() * T::WIDTH);
+    v.iter().for_each(|x| x.put(&mut out));
+    out
+}
+
+fn from_reals<T: AsReals>(name: &str, values: &[Real], n: usize) -> Result<Vec<T>> {
+    if values.len() != n * T::WIDTH {
+        return Err(SphError::config(format!("checkpoint.{name}"), format!("{} values", values.len()), format!("{n} x {} values", T::WIDTH)));
+    }
+    values
+        .chunks_exact(T::WIDTH)
+        .enumerate()
+        .map(|(i, c)| T::take(c).ok_or_else(|| SphError::config(format!("checkpoint.{name}[{i}]"), format!("{c:?}"), "a value of the field's type")))
+        .collect()
+}
+
 fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
     let sorted: Vec<T> = order.iter().map(|&k| v[k as usize]).collect();
     *v = sorted;
@@ -109,8 +187,32 @@ macro_rules! particle_fields {
                 $( self.$name.resize(n, $default); )*
             }
 
+            /// Every field as (name, reals per particle, values in memory order): the exact
+            /// state, for a checkpoint ([`AsReals`]).
+            pub fn to_columns(&self) -> Vec<(&'static str, usize, Vec<Real>)> {
+                vec![$( (stringify!($name), <$ty as AsReals>::WIDTH, to_reals(&self.$name)) ),*]
+            }
+
+            /// `n` particles from [`Particles::to_columns`]' layout: every field must be there,
+            /// with n × width values of its type; unknown names are refused.
+            pub fn from_columns(n: usize, columns: &[(String, Vec<Real>)]) -> Result<Self> {
+                let mut out = Particles::with_len(n);
+                let mut seen = Vec::new();
+                for (name, values) in columns {
+                    match name.as_str() {
+                        $( stringify!($name) => out.$name = from_reals(name, values, n)?, )*
+                        other => return Err(SphError::config("checkpoint", format!("field {other:?}"), format!("the fields {:?}", Self::FIELDS))),
+                    }
+                    seen.push(name.as_str());
+                }
+                if let Some(missing) = Self::FIELDS.iter().find(|f| !seen.contains(f)) {
+                    return Err(SphError::config(format!("checkpoint.{missing}"), "missing", "every particle field"));
+                }
+                Ok(out)
+            }
+
             /// Check every field has the same length.
-            fn lengths_agree(&self) -> Option<(&'static str, usize)> {
+            pub(crate) fn lengths_agree(&self) -> Option<(&'static str, usize)> {
                 let n = self.id.len();
                 $( if self.$name.len() != n { return Some((stringify!($name), self.$name.len())); } )*
                 None

@@ -95,6 +95,31 @@ pub struct RunState {
     pub outlet_history: Vec<(Real, Real)>,
 }
 
+/// Everything the next step reads besides the configuration and the [`RunState`]: the
+/// particles in memory order (the order every neighbour sum adds in) with the rates of the
+/// last step (its second half-kick's accelerations are the next step's first), and the
+/// neighbour list's memory (the positions it was built at, its radius, the steps since the
+/// last re-sort), so that a run restored from it steps bit for bit as the one that wrote it.
+#[derive(Clone, Debug)]
+pub struct Checkpoint<const D: usize> {
+    /// Every particle field, in memory order.
+    pub particles: Particles<D>,
+    /// Simulated time.
+    pub time: Real,
+    /// Steps taken.
+    pub step: u64,
+    /// Whether `particles` hold the rates of their state (false before the first step).
+    pub rates_valid: bool,
+    /// Positions the Verlet list was built at (empty: no list yet).
+    pub x_built: Vec<VecD<D>>,
+    /// The list's radius (0: rebuild at the next step).
+    pub list_radius: Real,
+    /// Neighbour rebuilds since the re-sort.
+    pub since_sort: u32,
+    /// Neighbour rebuilds so far (a diagnostic).
+    pub rebuilds: u64,
+}
+
 /// A running SPH simulation in D dimensions.
 pub struct Simulation<const D: usize> {
     cfg: Config<D>,
@@ -349,6 +374,82 @@ where
         Ok(())
     }
 
+    /// The state the next step reads ([`Checkpoint`]); with [`Simulation::run_state`] a
+    /// restart continues bit for bit.
+    pub fn checkpoint(&self) -> Checkpoint<D> {
+        Checkpoint {
+            particles: self.p.clone(),
+            time: self.time,
+            step: self.step,
+            rates_valid: self.rates_valid,
+            x_built: self.x_built.clone(),
+            list_radius: self.list_radius,
+            since_sort: self.since_sort,
+            rebuilds: self.rebuilds,
+        }
+    }
+
+    /// Take up a [`Checkpoint`] written by a run of this configuration: same particle count
+    /// (grow the reserve first), the same wall particles, ids a permutation. The neighbour
+    /// list is rebuilt at the positions the writer built it at, which gives the writer's list.
+    pub fn restore(&mut self, c: Checkpoint<D>) -> Result<()> {
+        let n = self.p.len();
+        let q = &c.particles;
+        if q.len() != n {
+            return Err(SphError::config("checkpoint.particles", q.len(), format!("{n} particles, this run's count")));
+        }
+        if let Some((name, len)) = q.lengths_agree() {
+            return Err(SphError::config(format!("checkpoint.{name}"), format!("length {len}"), format!("length {n}")));
+        }
+        let mut seen = vec![false; n];
+        for (k, &id) in q.id.iter().enumerate() {
+            let id = id as usize;
+            if id >= n || std::mem::replace(&mut seen[id], true) {
+                return Err(SphError::config(format!("checkpoint.id[{k}]"), id, format!("a permutation of 0..{n}")));
+            }
+        }
+        // Walls are the scene's; everything else may have moved between fluid, buffers and reserve.
+        let mut wall = vec![false; n];
+        (0..n).for_each(|k| wall[self.p.id[k] as usize] = self.p.kind[k] == Kind::Wall);
+        if let Some(k) = (0..n).find(|&k| (q.kind[k] == Kind::Wall) != wall[q.id[k] as usize]) {
+            return Err(SphError::config(format!("checkpoint.kind[id {}]", q.id[k]), q.kind[k] as u8, "this run's kind for walls (not the same scene)"));
+        }
+        if let Some(k) = (0..n).find(|&k| q.phase[k] as usize >= self.cfg.fluids.len()) {
+            return Err(SphError::config(format!("checkpoint.phase[{k}]"), q.phase[k], format!("an index in [0, {})", self.cfg.fluids.len())));
+        }
+        if !(c.time.is_finite() && c.time >= 0.0) || !(c.list_radius.is_finite() && c.list_radius >= 0.0) {
+            return Err(SphError::config("checkpoint.time/list_radius", format!("{} / {}", c.time, c.list_radius), "finite and >= 0"));
+        }
+        if !c.x_built.is_empty() && c.x_built.len() != n {
+            return Err(SphError::config("checkpoint.x_built", c.x_built.len(), format!("0 or {n} positions")));
+        }
+        self.p = c.particles;
+        self.time = c.time;
+        self.step = c.step;
+        self.rate_time = c.time;
+        self.rates_valid = c.rates_valid;
+        self.since_sort = c.since_sort;
+        self.rebuilds = c.rebuilds;
+        self.limits = None;
+        self.scratch_p.resize(n, 0.0);
+        self.scratch_rho.resize(n, 0.0);
+        self.list_radius = 0.0;
+        self.x_built.clear();
+        if c.list_radius > 0.0 && c.x_built.len() == n {
+            // The counting sort is stable, so binning x_built in this memory order gives the
+            // writer's cells, and its list, pair for pair in the same order.
+            let pool = Arc::clone(&self.pool);
+            pool.install(|| -> Result<()> {
+                bin_cells(&mut self.cells, &self.cfg.domain, &self.p, &c.x_built, self.has_buffers, c.list_radius, self.step, self.time)?;
+                self.nbrs.build(&self.cells, &self.cfg.domain, &c.x_built, |_, _| c.list_radius);
+                Ok(())
+            })?;
+            self.x_built = c.x_built;
+            self.list_radius = c.list_radius;
+        }
+        Ok(())
+    }
+
     /// Kinetic energy, peak speed and density variation of the fluid.
     pub fn diagnostics(&self) -> Diagnostics {
         let p = &self.p;
@@ -472,9 +573,17 @@ where
         if self.cfg.advection {
             drift(&mut self.p, dt, &self.cfg.domain);
             if let Some(coef) = self.cfg.particle_shifting {
+                // The shift sums over neighbours at the drifted positions: the list must hold
+                // them (a list due since the last step, or one the drift outran, is rebuilt).
                 match self.cfg.kernel {
-                    KernelKind::CubicSpline => self.shift_pass::<CubicSpline>(coef),
-                    KernelKind::WendlandC2 => self.shift_pass::<WendlandC2>(coef),
+                    KernelKind::CubicSpline => {
+                        self.update_neighbors::<CubicSpline>()?;
+                        self.shift_pass::<CubicSpline>(coef)
+                    }
+                    KernelKind::WendlandC2 => {
+                        self.update_neighbors::<WendlandC2>()?;
+                        self.shift_pass::<WendlandC2>(coef)
+                    }
                 }
             }
         }
@@ -679,20 +788,7 @@ where
             }
         }
         let cutoff = support * (1.0 + skin);
-        let built = if self.has_buffers {
-            let kind = &self.p.kind;
-            self.cells.build_skipping(&self.cfg.domain, &self.p.x, cutoff, |i| kind[i] == Kind::Parked)
-        } else {
-            self.cells.build(&self.cfg.domain, &self.p.x, cutoff)
-        };
-        if let Err(e) = built {
-            return Err(match e {
-                SphError::OutOfDomain { index, position, min, max, .. } => {
-                    SphError::OutOfDomain { index: self.p.id[index] as usize, step: self.step, time: self.time, position, min, max }
-                }
-                other => other,
-            });
-        }
+        bin_cells(&mut self.cells, &self.cfg.domain, &self.p, &self.p.x, self.has_buffers, cutoff, self.step, self.time)?;
         self.since_sort += 1;
         if self.since_sort >= self.cfg.resort_every {
             self.p.permute(&self.cells.order);
@@ -901,4 +997,23 @@ where
         let p = &self.p;
         (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).fold(VecD::<D>::zeros(), |s, i| s + p.v[i] * p.mass[i])
     }
+}
+
+/// Bin `x` into the cells (parked reserve slots left out when the scene has buffers); an
+/// out-of-domain particle is named by its id.
+#[allow(clippy::too_many_arguments)]
+fn bin_cells<const D: usize>(cells: &mut CellList<D>, domain: &crate::neighbors::Domain<D>, p: &Particles<D>, x: &[VecD<D>], has_buffers: bool, cutoff: Real, step: u64, time: Real) -> Result<()>
+where
+    Dim<D>: DimOps,
+{
+    let built = if has_buffers {
+        let kind = &p.kind;
+        cells.build_skipping(domain, x, cutoff, |i| kind[i] == Kind::Parked)
+    } else {
+        cells.build(domain, x, cutoff)
+    };
+    built.map_err(|e| match e {
+        SphError::OutOfDomain { index, position, min, max, .. } => SphError::OutOfDomain { index: p.id[index] as usize, step, time, position, min, max },
+        other => other,
+    })
 }

@@ -71,6 +71,58 @@ fn results_are_identical_for_one_and_two_threads() {
     assert_eq!(a.time(), b.time());
 }
 
+/// A run restored from a checkpoint (through the column layout a file stores) steps bit for
+/// bit as the run that wrote it, across a re-sort and Verlet rebuilds, on another thread count.
+#[test]
+fn a_restored_checkpoint_continues_bit_for_bit() {
+    let mut straight = periodic_box(24, 1, SmoothingMode::GradH);
+    for _ in 0..17 {
+        straight.step().unwrap();
+    }
+    let c = straight.checkpoint();
+    let columns: Vec<(String, Vec<f64>)> = c.particles.to_columns().into_iter().map(|(n, _, v)| (n.to_string(), v)).collect();
+    let mut c2 = c.clone();
+    c2.particles = Particles::<2>::from_columns(c.particles.len(), &columns).unwrap();
+    let mut again = periodic_box(24, 2, SmoothingMode::GradH);
+    again.restore(c2).unwrap();
+    for _ in 0..40 {
+        straight.step().unwrap();
+        again.step().unwrap();
+    }
+    assert!(straight.neighbor_rebuilds() > c.rebuilds, "the continuation must rebuild the list");
+    let (a, b) = (straight.checkpoint(), again.checkpoint());
+    for ((n, _, x), (_, _, y)) in a.particles.to_columns().iter().zip(b.particles.to_columns().iter()) {
+        let diff = x.iter().zip(y).filter(|(p, q)| p.to_bits() != q.to_bits()).count();
+        assert_eq!(diff, 0, "{n}: {diff} values differ");
+    }
+    assert_eq!((a.time, a.step, a.x_built, a.since_sort), (b.time, b.step, b.x_built, b.since_sort));
+}
+
+#[test]
+fn a_checkpoint_that_is_not_this_runs_is_refused() {
+    let mut sim = periodic_box(12, 1, SmoothingMode::Fixed);
+    sim.step().unwrap();
+    let c = sim.checkpoint();
+    let mut other = periodic_box(13, 1, SmoothingMode::Fixed);
+    let err = other.restore(c.clone()).unwrap_err().to_string();
+    assert!(err.contains("checkpoint.particles") && err.contains("144") && err.contains("169"), "{err}");
+    let mut twice = c.clone();
+    twice.particles.id[1] = twice.particles.id[0];
+    let err = sim.restore(twice).unwrap_err().to_string();
+    assert!(err.contains("checkpoint.id[1]") && err.contains("permutation"), "{err}");
+    let mut walls = c.clone();
+    walls.particles.kind[3] = Kind::Wall;
+    let err = sim.restore(walls).unwrap_err().to_string();
+    assert!(err.contains("checkpoint.kind") && err.contains("not the same scene"), "{err}");
+    let mut cols: Vec<(String, Vec<f64>)> = c.particles.to_columns().into_iter().map(|(n, _, v)| (n.to_string(), v)).collect();
+    cols.retain(|(n, _)| n != "mass");
+    let err = Particles::<2>::from_columns(144, &cols).unwrap_err().to_string();
+    assert!(err.contains("checkpoint.mass") && err.contains("missing"), "{err}");
+    cols.push(("kind".into(), vec![9.0; 144]));
+    let err = Particles::<2>::from_columns(144, &cols).unwrap_err().to_string();
+    assert!(err.contains("checkpoint.kind[0]"), "{err}");
+}
+
 #[test]
 fn a_too_large_fixed_dt_is_refused_with_the_limit_named() {
     let mut sim = periodic_box(12, 1, SmoothingMode::Fixed);

@@ -4,7 +4,7 @@ use marangoni::materials::{PropertyLaw, ThermalProps};
 use marangoni::particles::WallThermal;
 use marangoni::neighbors::Domain;
 use marangoni::particles::{Kind, Particles};
-use marangoni::{Dim, DimOps, Real, RunState, Simulation as Engine, SphError, VecD};
+use marangoni::{Checkpoint, Dim, DimOps, Real, RunState, Simulation as Engine, SphError, VecD};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
@@ -421,6 +421,69 @@ macro_rules! dispatch {
     };
 }
 
+fn checkpoint_dict<'py, const D: usize>(py: Python<'py>, c: &Checkpoint<D>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let fields = PyDict::new(py);
+    let n = c.particles.len();
+    for (name, width, values) in c.particles.to_columns() {
+        let arr = PyArray1::from_vec(py, values);
+        if width == 1 {
+            fields.set_item(name, arr)?;
+        } else {
+            fields.set_item(name, arr.reshape([n, width])?)?;
+        }
+    }
+    d.set_item("fields", fields)?;
+    let xb: Vec<f64> = c.x_built.iter().flat_map(|v| v.iter().copied()).collect();
+    d.set_item("x_built", PyArray1::from_vec(py, xb).reshape([c.x_built.len(), D])?)?;
+    d.set_item("list_radius", c.list_radius)?;
+    d.set_item("since_sort", c.since_sort)?;
+    d.set_item("rebuilds", c.rebuilds)?;
+    d.set_item("rates_valid", c.rates_valid)?;
+    d.set_item("time", c.time)?;
+    d.set_item("step", c.step)?;
+    Ok(d)
+}
+
+fn flat_f64(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    let arr: PyReadonlyArrayDyn<f64> = obj.extract().map_err(|_| PyTypeError::new_err(format!("{what}: expected a float64 numpy array")))?;
+    Ok(arr.as_array().iter().copied().collect())
+}
+
+fn checkpoint_from_dict<const D: usize>(d: &Bound<'_, PyDict>, n: usize) -> PyResult<Checkpoint<D>>
+where
+    Dim<D>: DimOps,
+{
+    check_keys(d, &["fields", "x_built", "list_radius", "since_sort", "rebuilds", "rates_valid", "time", "step"], "checkpoint.")?;
+    let fields = d.get_item("fields")?.ok_or_else(|| PyValueError::new_err("missing required key checkpoint.fields"))?;
+    let fields = fields.cast::<PyDict>().map_err(|_| PyTypeError::new_err("checkpoint.fields: expected a dict of arrays"))?;
+    let mut columns = Vec::new();
+    for (k, v) in fields.iter() {
+        let name: String = k.extract()?;
+        let values = flat_f64(&v, &format!("checkpoint.fields.{name}"))?;
+        columns.push((name, values));
+    }
+    let particles = Particles::<D>::from_columns(n, &columns).map_err(to_py)?;
+    let xb = match d.get_item("x_built")? {
+        Some(v) if !v.is_none() => flat_f64(&v, "checkpoint.x_built")?,
+        _ => Vec::new(),
+    };
+    if xb.len() % D != 0 {
+        return Err(bad("checkpoint.x_built", format!("{} values", xb.len()), &format!("a multiple of {D}")));
+    }
+    let x_built = xb.chunks_exact(D).map(VecD::<D>::from_column_slice).collect();
+    Ok(Checkpoint {
+        particles,
+        time: req(d, "time", "checkpoint.")?,
+        step: req(d, "step", "checkpoint.")?,
+        rates_valid: req(d, "rates_valid", "checkpoint.")?,
+        x_built,
+        list_radius: req(d, "list_radius", "checkpoint.")?,
+        since_sort: req(d, "since_sort", "checkpoint.")?,
+        rebuilds: req(d, "rebuilds", "checkpoint.")?,
+    })
+}
+
 fn vec_field<'py, const D: usize>(py: Python<'py>, sim: &Engine<D>, f: &[VecD<D>]) -> PyResult<Bound<'py, PyAny>>
 where
     Dim<D>: DimOps,
@@ -639,6 +702,22 @@ impl Simulation {
         d.set_item("outlet_reference", r.outlet_reference)?;
         d.set_item("outlet_history", r.outlet_history)?;
         Ok(d)
+    }
+
+    /// The engine's exact state for a bit-for-bit restart: every particle field in memory
+    /// order (``fields``: name -> (N,) or (N, width) float64), the Verlet list's build
+    /// positions ``x_built`` and ``list_radius``, ``since_sort``, ``rebuilds``, ``rates_valid``,
+    /// ``time`` and ``step``. With run_state() it is all a continued run needs.
+    fn checkpoint<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        dispatch!(self, s => checkpoint_dict(py, &s.checkpoint()))
+    }
+
+    /// Take up a checkpoint() of a run of this configuration (after set_run_state).
+    fn restore(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
+        dispatch!(mut self, s => {
+            let c = checkpoint_from_dict(state, s.particles().len())?;
+            s.restore(c).map_err(to_py)
+        })
     }
 
     /// Take up the run_state() of a continued run.
