@@ -75,5 +75,5 @@ def test_sigkill_at_random_moments_leaves_a_file_that_restarts_to_the_same_end(t
         # The snapshot's checkpoint holds everything the next step reads: bit for bit.
         differing = [name for name in ref if not np.array_equal(end[name], ref[name], equal_nan=True)]
         print(f"kill {k}: killed at t = {run.times[-1]:.4g} s ({len(run)} snapshots), fields differing: {differing}")
-        assert not differing, differing
+        assert not differing, (differing, done.stderr.splitlines()[:2])
     assert killed_mid_run >= 2  # the kills interrupted the run, not a finished one

@@ -22,7 +22,7 @@ LAYERS = [
     {"simulation"},
     {"scene"},
     {"casefile", "cases"},
-    {"validate", "validate_thermal", "validate_wetting", "validation_params", "sweep", "bench", "post", "post.plot", "post.accuracy", "post.paper", "__main__", "__init__"},
+    {"validate", "validate_thermal", "validate_wetting", "validation_params", "sweep", "stability_map", "bench", "post", "post.plot", "post.accuracy", "post.paper", "__main__", "__init__"},
 ]
 
 

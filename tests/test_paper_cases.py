@@ -97,10 +97,14 @@ def channel(tmp_path_factory):
 
 
 @pytest.mark.xfail(strict=True, reason="known limit: a few oil particles near the contact lines reach "
-                   "0.2-0.6 m/s (1000 x the flow) and end up to 0.05 dx inside the bottom wall "
-                   "(R/dx = 5 and 8; docs/paper-cases.md)")
-def test_no_particle_crosses_a_wall(channel):
+                   "0.5-0.9 m/s (1000-2000 x the 400 um/s flow) and some end up to 0.05 dx inside the bottom "
+                   "wall (R/dx = 5 and 8; docs/paper-cases.md)")
+def test_contact_lines_stay_slow_and_no_particle_crosses_a_wall(channel):
+    # Measured at 1 ms: max |v| 0.71-0.82 m/s at R/dx = 5 and 0.87 at 8 with either acoustic
+    # factor (0.25, 0.5); wall crossings 1 / 0 (R/dx = 5) and 2 / 4 (8): the crossings come and
+    # go with the step, the speeds are the robust sign of the gap.
     for run in channel.values():
+        assert np.max(run.diagnostics["max_speed"]) < 10 * 4.0e-4
         assert paper.coalescence_summary(run)["wall_crossings"] == 0
 
 

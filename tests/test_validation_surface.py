@@ -26,8 +26,9 @@ def test_static_droplet_laplace_jump_and_bounded_spurious_currents(static_ratio1
     row = static_ratio1
     # Laplace: dp = sigma / R (2D), mean p at r < R/2 minus r > 3R/2, time-averaged
     assert row["error"] < 0.03, row
-    # over 10^4 steps the spurious currents stay bounded (no slow blow-up)
-    assert row["steps"] >= 10_000, row
+    # over the whole run the spurious currents stay bounded (no slow blow-up): 6.6k steps at the
+    # acoustic factor 0.5 (13k at the 0.25 before the stability map), the same simulated time
+    assert row["steps"] >= 5_000, row
     assert row["spurious_growth"] < 1.5, row
     assert row["spurious_ca"] < 1e-2, row
     assert row["density_variation"] < 0.01, row

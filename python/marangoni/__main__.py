@@ -1,4 +1,4 @@
-"""Command line: ``marangoni run | cases | plot | validate | bench | sweep``.
+"""Command line: ``marangoni run | cases | plot | validate | bench | sweep | stability-map``.
 
 Exit status: 0 success, 1 the run failed (instability), 2 bad input or unavailable tool.
 """
@@ -169,6 +169,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("bench", help="benchmarks: bench [--json]", add_help=False)
     sub.add_parser("sweep", help="a grid of validations on Dask: sweep NAME ... --out ROWS.jsonl [--set KEY=V1|V2 ...]",
                    add_help=False)
+    sub.add_parser("stability-map", help="time-step factors and sound speeds against stability and accuracy: "
+                                         "stability-map --out ROWS.jsonl", add_help=False)
     return parser
 
 
@@ -176,6 +178,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in ("validate", "bench", "sweep"):
         return _delegate(argv[0], argv[1:])
+    if argv and argv[0] == "stability-map":
+        return _delegate("stability_map", argv[1:])
     args = build_parser().parse_args(argv)
     return int(args.func(args))
 

@@ -20,7 +20,7 @@ A case file holds one scene and its run options, in SI units::
     threads = 0              # 0 = all cores
     dt = 1.0e-5              # fixed time step [s] (default: automatic)
     dt_override = false      # run a fixed dt above a stability limit anyway
-    cfl = { acoustic = 0.25, viscous = 0.125, force = 0.25, capillary = 0.25 }
+    cfl = { acoustic = 0.5, viscous = 0.125, force = 0.25, capillary = 0.25 }
     max_wall_s = 3600.0      # stop after this much wall time [s]
     formulation = "hu_adams" # "paper" (eqs 5-6) or "hu_adams" (Hu & Adams 2006); default: hu_adams with an interface
     csf_threshold = 1.0e-4   # CSF normal threshold xi = csf_threshold / h (paper eq 15)

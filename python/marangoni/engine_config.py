@@ -77,10 +77,14 @@ WETTING_MODELS = ("adhesion", "contact_line_force")
 DEFAULT_CSF_THRESHOLD = 1.0e-4
 #: Kernel support radius in units of h (both kernels have support 2h).
 KERNEL_SUPPORT = {"cubic_spline": 2.0, "wendland_c2": 2.0}
-#: Default safety factors of the time-step limits (DESIGN §5).
+#: Default safety factors of the time-step limits (DESIGN §5).  The acoustic one is 0.5 since
+#: the stability map (issue 23, docs/benchmarks.md "Stability map"): every map scene ran as
+#: accurately at 2 and 4 x the old 0.25 (errors within 0.1 point), 4 x broke a static drop at
+#: density ratio 1000 (error 1 % -> 6.9 %) and one at viscosity ratio 10; 0.5 keeps a factor 2 below
+#: that edge.  The others bind in none of the map's scenes where they were scaled and stay.
 #: The capillary one, dt <= C sqrt(rho_min h^3 / (2 pi sigma_max)), is used only by scenes
 #: with an interface (Morris 2000; Brackbill et al. 1992).
-DEFAULT_CFL = {"acoustic": 0.25, "viscous": 0.125, "force": 0.25, "capillary": 0.25, "thermal": 0.125}
+DEFAULT_CFL = {"acoustic": 0.5, "viscous": 0.125, "force": 0.25, "capillary": 0.25, "thermal": 0.125}
 #: Upper bounds of the safety factors (the engine's allowed range).
 CFL_MAX = {"acoustic": 1.0, "viscous": 0.5, "force": 1.0, "capillary": 1.0, "thermal": 0.5}
 

@@ -213,34 +213,43 @@ class Simulation:
             if buffers and point.run_state is None:
                 raise ValueError(f"{path}: the snapshot holds no run state (buffer mass counters, outlet memory): "
                                  "written by an older version, it cannot be continued")
+            # The engine state is taken here too, into a new engine that replaces this one only
+            # when all of it was accepted: a refused checkpoint leaves file and run as they were.
+            self._core, self.config = self._continued_engine(point, buffers, energy)
             if self.tracker is not None and point.droplets is not None:
                 self.tracker.seed(point.time, point.step, point.fields, point.droplets)
 
         scene = self.scene.to_dict(strict=False) if self.scene is not None else None
         point = prepare_resume(path, config=self.config, dim=self.dim, n_particles=self.n_particles,
                                required=required, check=check, scene=scene, grows=buffers)
-        grown = len(point.fields["position"]) - self.n_particles
-        if grown > 0:  # the inlet outgrew its reserve: start the engine with the grown reserve
-            self.config["reserve"] = int(self.config.get("reserve", 0)) + grown
-            self._core = core_module().Simulation(self.config, self._core_particles)
-        if point.run_state is not None:
-            state = dict(point.run_state)
-            state["outlet_history"] = [tuple(x) for x in state.get("outlet_history") or []]  # JSON made them lists
-            self._core.set_run_state(state)
-        if point.checkpoint is not None:
-            self._core.restore(point.checkpoint)
-        else:  # a file from before checkpoints: the fields, to round-off
-            if buffers:
-                self._core.set_field("kind", np.asarray(point.fields["kind"], dtype=np.float64))
-                self._core.set_field("phase", np.asarray(point.fields["phase"], dtype=np.float64))
-            for name in ("position", "velocity", "density", "mass", "h", "pressure", *(("temperature",) if energy else ())):
-                self._core.set_field(name, np.asarray(point.fields[name], dtype=np.float64))
-            self._core.set_clock(point.time, point.step)
         self._resumed_at = point.time
         self._outputs.add(path.resolve())
         if point.dropped:
             sys.stderr.write(f"marangoni: {path}: removed {point.dropped} snapshot(s) after step {point.step}\n")
         return point.time
+
+    def _continued_engine(self, point: Any, buffers: bool, energy: bool) -> tuple[Any, dict[str, Any]]:
+        """A new engine holding the state of ``point``, the snapshot a run continues from, and
+        its configuration (the reserve grown by what the inlet added)."""
+        config = dict(self.config)
+        grown = len(point.fields["position"]) - self.n_particles
+        if grown > 0:  # the inlet outgrew its reserve: start the engine with the grown reserve
+            config["reserve"] = int(config.get("reserve", 0)) + grown
+        core = core_module().Simulation(config, self._core_particles)
+        if point.run_state is not None:
+            state = dict(point.run_state)
+            state["outlet_history"] = [tuple(x) for x in state.get("outlet_history") or []]  # JSON made them lists
+            core.set_run_state(state)
+        if point.checkpoint is not None:
+            core.restore(point.checkpoint)
+        else:  # a file from before checkpoints: the fields, to round-off
+            if buffers:
+                core.set_field("kind", np.asarray(point.fields["kind"], dtype=np.float64))
+                core.set_field("phase", np.asarray(point.fields["phase"], dtype=np.float64))
+            for name in ("position", "velocity", "density", "mass", "h", "pressure", *(("temperature",) if energy else ())):
+                core.set_field(name, np.asarray(point.fields[name], dtype=np.float64))
+            core.set_clock(point.time, point.step)
+        return core, config
 
     # ---- fields ----------------------------------------------------------------------
     @property

@@ -19,7 +19,7 @@ import numpy as np
 
 from .errors import InstabilityError
 from .scene import OUTLET_MODES, Box, Disk, Fluid, Polar, Scene
-from .validation_params import ParameterError, ValidationParams, param
+from .validation_params import ParameterError, StepParams, ValidationParams, param
 
 
 def _count_fluid(sim: Any) -> int:
@@ -467,7 +467,7 @@ STATIC_BACKGROUND_PRESSURE = {1: 4.0, 1000: 1.0}
 
 
 @dataclasses.dataclass(frozen=True)
-class DropParams(ValidationParams):
+class DropParams(StepParams):
     """A drop in a periodic box, non-dimensional: unit box, R = 0.25 L, sigma = 1, outer
     density 1, the drop's density that of the variant's ratio (:data:`DROP_FLUIDS`)."""
 
@@ -552,7 +552,7 @@ def _two_phase_scene(resolution: int, ratio: int, formulation: str, threads: int
     scene.add_region("outer", Box([0.0, 0.0], [L, L]))
     scene.add_region("drop", inner, pressure=inner_pressure)
     scene.add_interface(("outer", "drop"), sigma)
-    return scene
+    return q.apply_steps(scene)
 
 
 def _advance(core: Any, t: float) -> int:

@@ -34,7 +34,7 @@ import numpy as np
 from .scales import flat_interface_viscosity_ratio, ygb_2d_velocity
 from .scene import Box, Disk, Fluid, Scene
 from .thermal import Sinusoidal
-from .validation_params import ValidationParams, param
+from .validation_params import StepParams, ValidationParams, param
 
 __all__ = ["THERMAL_VALIDATIONS", "THERMAL_DEFAULT_VARIANTS", "THERMAL_PARAMETERS", "pendse_esmaeeli", "ygb_2d_velocity",
            "run_two_slab", "run_wall_conduction", "run_pendse_esmaeeli", "run_drop_migration", "run_ma_bothe",
@@ -303,7 +303,7 @@ def pendse_esmaeeli(x: np.ndarray, y: np.ndarray, *, a: float, b: float, L: floa
 PE_VARIANTS: dict[str, tuple[float, float, float, float | None]] = {
     "k1": (0.5, 0.5, 1.0, 1.0), "k0.2": (0.5, 0.5, 0.2, 1.0), "unequal": (0.5, 0.75, 0.5, None)}
 @dataclasses.dataclass(frozen=True)
-class PendseEsmaeeliParams(ValidationParams):
+class PendseEsmaeeliParams(StepParams):
     """SI parameters: a = 1 mm layers (for a = L/2), rho = 1000, mu_bottom = 1e-2 Pa s, Pr = 1 in
     the bottom layer, T_h = 20 + 273.15 K, T_c = T_ref = 10 + 273.15, T_0 = 4 K, and sigma_T such
     that Re = Ma = 0.1 at U_max for case k1; sigma_0 such that Ca ~ 5e-3.  The layer
@@ -419,7 +419,7 @@ def pendse_esmaeeli_scene(resolution: int = 10, variant: str = "k1", threads: in
     scene.add_interface(("bottom", "top"), P.sigma_0, dtension_dT=sigma_T, T_ref=Tif)
     info = {"a": a, "b": b, "L": L, "k1": k1, "k2": k2, "mu1": mu1, "mu2": mu2, "cp2": cp2, "sigma_T": sigma_T, "U": U, "dx": dx,
             "t_stop": P.t_end * (a + b) ** 2 / alpha_max, "params": P, "eulerian": eulerian}
-    return scene, info
+    return P.apply_steps(scene), info
 
 
 def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int = 0, t_end: float | None = None,

@@ -25,14 +25,14 @@ import numpy as np
 from .diagnostics import contact_angle
 from .scene import Box, Cap, Fluid, Scene
 from .validate_thermal import _advance
-from .validation_params import ValidationParams, param
+from .validation_params import StepParams, ValidationParams, param
 from .wetting import ContactAngle
 
 __all__ = ["WETTING_VALIDATIONS", "WETTING_DEFAULT_VARIANTS", "WETTING_PARAMETERS", "SessileParams", "cap_radius", "run_sessile_droplet"]
 
 
 @dataclasses.dataclass(frozen=True)
-class SessileParams(ValidationParams):
+class SessileParams(StepParams):
     """sigma = 1, rho = 1 in both fluids (density ratio 1), R0 = 0.25.  mu = 0.1 gives the
     Ohnesorge number mu / sqrt(rho sigma R0) = 0.2: the drop relaxes without ringing.  The
     background pressure sigma / R0 keeps the outer pressure positive at the interface.
@@ -148,7 +148,7 @@ def run_sessile_droplet(resolution: int = 10, variant: str = "theta90", threads:
     targets = ref["theta"] if step else [ref["theta"]]
     with warnings.catch_warnings():  # validation units are chosen for speed, not realism
         warnings.simplefilter("ignore", UserWarning)
-        sim = scene.build()
+        sim = p.apply_steps(scene).build()
     core = sim.core
     fluid = core.kind == 0
     t0 = time.perf_counter()

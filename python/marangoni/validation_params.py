@@ -16,7 +16,7 @@ import types
 import typing
 from typing import Any, ClassVar, Sequence, TypeVar
 
-__all__ = ["ParameterError", "ValidationParams", "param"]
+__all__ = ["ParameterError", "ValidationParams", "StepParams", "param", "CFL_LIMITS"]
 
 P = TypeVar("P", bound="ValidationParams")
 
@@ -197,3 +197,33 @@ class ValidationParams:
             lines.append(f"  {f.name:<22} = {shown:<24} {_type_name(hints[f.name])}{unit}: {f.metadata.get('help', '')}"
                          + (f" ({rng})" if rng else ""))
         return "\n".join(lines)
+
+
+#: The time-step limits whose safety factors a :class:`StepParams` can scale ("all": every one).
+CFL_LIMITS = ("all", "acoustic", "viscous", "force", "capillary", "thermal")
+
+
+@dataclasses.dataclass(frozen=True)
+class StepParams(ValidationParams):
+    """The time-step knobs of the stability map (issue 23, ``marangoni.stability_map``): one
+    limit's CFL factor (or all of them) times ``cfl_scale``, every fluid's sound speed (given,
+    or the Scene's default) times ``sound_speed_scale``.  At 1 and 1 the scene is untouched."""
+
+    cfl_limit: str = param("all", "", "the limit whose CFL factor cfl_scale multiplies", choices=CFL_LIMITS)
+    cfl_scale: float = param(1.0, "", "multiplier of the default CFL factor(s) (the engine allows up to 4 x)", ge=0.0625, le=4.0)
+    sound_speed_scale: float = param(1.0, "", "multiplier of every fluid's sound speed", ge=0.125, le=8.0)
+
+    def apply_steps(self, scene: Any) -> Any:
+        """``scene`` with the scaled CFL factors and sound speeds (call after its fluids,
+        regions and interfaces are in: the default sound speed depends on them)."""
+        from .engine_config import DEFAULT_CFL, parse_cfl
+        from .lattice import build
+        from .scales import resolved_fluids
+
+        if self.cfl_scale != 1.0:
+            keys = [k for k in DEFAULT_CFL if self.cfl_limit in ("all", k)]
+            scene.cfl = parse_cfl({**scene.cfl, **{k: DEFAULT_CFL[k] * self.cfl_scale for k in keys}})
+        if self.sound_speed_scale != 1.0:
+            resolved = {f.name: f.sound_speed for f in resolved_fluids(scene, build(scene))}
+            scene.fluids = [dataclasses.replace(f, sound_speed=resolved[f.name] * self.sound_speed_scale) for f in scene.fluids]
+        return scene

@@ -138,7 +138,7 @@ pub struct Cfl {
 
 impl Default for Cfl {
     fn default() -> Self {
-        Cfl { acoustic: 0.25, viscous: 0.125, force: 0.25, capillary: 0.25, thermal: 0.125 }
+        Cfl { acoustic: 0.5, viscous: 0.125, force: 0.25, capillary: 0.25, thermal: 0.125 }
     }
 }
 

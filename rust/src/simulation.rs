@@ -544,7 +544,7 @@ where
         }
         // Floor: 1e-12 x max(span, h/(c + |v|max)). Below it a run would need more than 1e12
         // steps for its span (years of wall time for any scene), and a limit 1e11 times
-        // stiffer than sound (whose own CFL step is ~0.25 h/c) is a collapsed input, not
+        // stiffer than sound (whose own CFL step is 0.5 h/c by default) is a collapsed input, not
         // physics. The floor sits four decades above f64's 2.2e-16, so a step at the floor
         // still moves the clock; the second test catches a clock too large for any step.
         let t_acoustic = l.acoustic / self.cfg.cfl.acoustic;
