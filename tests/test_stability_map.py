@@ -20,14 +20,16 @@ def _drop(**step):
 def test_step_params_scale_the_limit_they_name_and_the_sound_speed():
     pytest.importorskip("marangoni._core")
     base = _drop().build().dt_limits()
-    acoustic = _drop(cfl_limit="acoustic", cfl_scale=2.0).build().dt_limits()
-    assert acoustic["acoustic"] == pytest.approx(2 * base["acoustic"], rel=1e-12)
+    acoustic = _drop(cfl_limit="acoustic", cfl_scale=1.5).build().dt_limits()
+    assert acoustic["acoustic"] == pytest.approx(1.5 * base["acoustic"], rel=1e-12)
     for k in ("viscous", "capillary", "force"):
         assert acoustic[k] == pytest.approx(base[k], rel=1e-12)
-    # every factor at once; the viscous one at 4 x its 0.125 is the engine's cap, 0.5
-    every = _drop(cfl_scale=4.0).build().dt_limits()
+    # every factor at once (the acoustic one at 2 x 0.5 is the engine's cap, 1.0)
+    every = _drop(cfl_scale=2.0).build().dt_limits()
     for k in ("acoustic", "viscous", "capillary", "force"):
-        assert every[k] == pytest.approx(4 * base[k], rel=1e-12), k
+        assert every[k] == pytest.approx(2 * base[k], rel=1e-12), k
+    viscous = _drop(cfl_limit="viscous", cfl_scale=4.0).build().dt_limits()
+    assert viscous["viscous"] == pytest.approx(4 * base["viscous"], rel=1e-12)
     # the acoustic step is ~ h / c: half the sound speed, twice the step
     slow = _drop(sound_speed_scale=0.5)
     assert slow.cfl == _drop().cfl
@@ -38,6 +40,10 @@ def test_step_params_scale_the_limit_they_name_and_the_sound_speed():
 def test_step_params_refuse_what_the_engine_would_not_take():
     with pytest.raises(ParameterError, match="cfl_scale"):
         StaticDropletParams(cfl_scale=8.0)
+    # 4 x the acoustic 0.5 is above the engine's 1.0: refused naming the limit, before any run
+    with pytest.raises(ParameterError, match=r"cfl_scale.*acoustic.*at most 2"):
+        StaticDropletParams(cfl_limit="acoustic", cfl_scale=4.0)
+    StaticDropletParams(cfl_limit="viscous", cfl_scale=4.0)  # 0.5: the viscous cap
     with pytest.raises(ParameterError, match="cfl_limit"):
         StaticDropletParams(cfl_limit="sonic")
 

@@ -5,16 +5,17 @@ survives, and at what accuracy.
 runs, as one :mod:`marangoni.sweep` on Dask, four validations at one coarse resolution, each at
 its defaults and then with one change of :class:`~marangoni.validation_params.StepParams`:
 
-* every limit's CFL factor (``cfl_limit = all``) times 0.5, 2 and 4 (0.25 on the static drop
+* every limit's CFL factor (``cfl_limit = all``) times 0.5 and 2 (0.25 on the static drop
   only: 4 x the steps of the default for nothing a 0.5 does not show), the acoustic one alone
-  times 2 and 4, the viscous and the capillary ones alone times 2 (:data:`KNOBS`).  The force and
+  times 2 (the engine's cap, 1.0), the viscous and the capillary ones alone times 2 and 4
+  (:data:`KNOBS`).  The force and
   thermal limits bind in none of the map's scenes nor in the paper's cases (their steps are
   19-500 x the acoustic one there, ``Simulation.dt_limits``), so scaling them alone changes no
   step; ``cfl_limit = all`` covers them;
 * every fluid's sound speed times 0.5 and 1.41 (the acoustic step scales as 1/c, the density
   variation as 1/c^2);
 * and, on the static drop, the density ratios 1 and 1000 and the viscosity ratios 0.1 and 10
-  (drop over outer), at the default step and at 2 and 4 x every factor, and the paper formulation
+  (drop over outer), at the default step and at 2 x every factor, and the paper formulation
   at 1000 (:data:`PAPER_AT_1000`).
 
 The drops run in the Scene's default formulation for an interface (Hu & Adams 2006).
@@ -59,9 +60,11 @@ MAP_CASES: tuple[tuple[str, str], ...] = (
     ("pendse-esmaeeli", "k1"),
     ("sessile-droplet", "theta60"),
 )
-#: (cfl_limit, cfl_scale) of the map's runs besides the default.
-KNOBS = (("all", 0.5), ("all", 2.0), ("all", 4.0), ("acoustic", 2.0), ("acoustic", 4.0), ("viscous", 2.0),
-         ("capillary", 2.0))
+#: (cfl_limit, cfl_scale) of the map's runs besides the default, up to the engine's caps
+#: (engine_config.CFL_MAX: acoustic 1.0 = 2 x today's 0.5, the others 4 x).  The map of
+#: docs/benchmarks.md was measured at the old acoustic 0.25 with ("all", 4) and ("acoustic", 4).
+KNOBS = (("all", 0.5), ("all", 2.0), ("acoustic", 2.0), ("viscous", 2.0), ("viscous", 4.0), ("capillary", 2.0),
+         ("capillary", 4.0))
 SOUND_SCALES = (0.5, 1.41)
 #: Density ratio (drop / outer) -> the static drop's variant and parameters; viscosity ratios.
 #: The paper formulation at 1000 is in too: it fails at the first step, loudly (its mass-weighted
@@ -98,7 +101,7 @@ def map_tasks(resolution: int = 10, cases: Sequence[tuple[str, str]] = MAP_CASES
                 base = PARAMETERS["static-droplet"]().replace(**extra)
                 mu_out = base.drop_fluids(ratio)[2]
                 phys = dict(extra, mu_drop=round(m * mu_out, 12), mu_out=mu_out)
-                for step in ({}, {"cfl_limit": "all", "cfl_scale": 2.0}, {"cfl_limit": "all", "cfl_scale": 4.0}):
+                for step in ({}, {"cfl_limit": "all", "cfl_scale": 2.0}):
                     tasks.append(_task("static-droplet", variant, resolution, **phys, **step))
         tasks.append(_task(*PAPER_AT_1000, resolution))
     seen: set[str] = set()
@@ -231,7 +234,10 @@ def plot_map(rows: Sequence[Mapping[str, Any]], path: str | Path) -> Path:
             label = f"rho {rho}" + ("" if mu is None else f", mu {mu:g}") + ("" if form == "hu_adams" else f" ({form})")
             if label not in labels:
                 labels.append(label)
-            col = [1.0, 2.0, 4.0].index(_step_change(r).get("cfl_scale", 1.0))
+            scale = _step_change(r).get("cfl_scale", 1.0)
+            if scale not in (1.0, 2.0, 4.0):
+                continue
+            col = [1.0, 2.0, 4.0].index(scale)
             y = labels.index(label)
             ax.add_patch(plt.Rectangle((col - 0.45, y - 0.45), 0.9, 0.9, color=COLOURS[r["map_class"]]))
             err = _num(r, "error")

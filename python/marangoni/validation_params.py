@@ -213,6 +213,18 @@ class StepParams(ValidationParams):
     cfl_scale: float = param(1.0, "", "multiplier of the default CFL factor(s) (the engine allows up to 4 x)", ge=0.0625, le=4.0)
     sound_speed_scale: float = param(1.0, "", "multiplier of every fluid's sound speed", ge=0.125, le=8.0)
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self._check_steps()  # not in check(): subclasses override that without calling up
+
+    def _check_steps(self) -> None:
+        from .engine_config import CFL_MAX, DEFAULT_CFL
+
+        for k in DEFAULT_CFL:
+            if self.cfl_limit in ("all", k) and DEFAULT_CFL[k] * self.cfl_scale > CFL_MAX[k] * (1 + 1e-12):
+                self.fail("cfl_scale", f"{self.cfl_scale:g} x the default {k} factor {DEFAULT_CFL[k]:g} is above the "
+                                       f"engine's {CFL_MAX[k]:g}: at most {CFL_MAX[k] / DEFAULT_CFL[k]:g} for {k}")
+
     def apply_steps(self, scene: Any) -> Any:
         """``scene`` with the scaled CFL factors and sound speeds (call after its fluids,
         regions and interfaces are in: the default sound speed depends on them)."""
