@@ -61,22 +61,156 @@ impl MassBalance {
     }
 }
 
-/// Accumulated wall-clock seconds per stage, for benchmarks and the progress line.
+/// The timed passes of a step, one timer and one call counter each. A pass a scene does not
+/// need is never entered, so its counter stays 0 (the bench's proof of the skip).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pass {
+    /// Verlet check, cell list, re-sort and CSR neighbour list.
+    Neighbors,
+    /// Continuity (with the grad-h factors f_i when on) or number density, and its drift.
+    Density,
+    /// Equation of state of the fluid particles.
+    Eos,
+    /// Inlet pressure and outlet velocity extrapolated into the buffers.
+    BufferState,
+    /// Wall pressure, density and ghost velocity extrapolated from the fluid.
+    Walls,
+    /// Wall temperatures extrapolated from the fluid (energy on, walls present).
+    WallTemperature,
+    /// Smoothed colour and its re-smoothing passes (an interface present).
+    Colour,
+    /// Colour gradient (normals), with the temperature gradient when σ depends on T.
+    ColourGradient,
+    /// Normals turned to the contact angle at wetting walls.
+    ContactAngle,
+    /// Curvature and its band averaging.
+    Curvature,
+    /// Pressure, viscous (and energy-equation) pair sums; Laplace gauge, viscous transpose.
+    Momentum,
+    /// CSF and Marangoni accelerations, their balance, and the wetting forces.
+    SurfaceForce,
+    /// T update from the gathered rate, then the temperature-dependent properties.
+    Temperature,
+    /// Particle shifting.
+    Shifting,
+    /// Particles across the inlet and outlet planes.
+    BufferTransfer,
+    /// Time-step limits.
+    TimeStep,
+    /// Kicks, drift and the state checks.
+    Integrate,
+}
+
+impl Pass {
+    /// Every pass, in step order.
+    pub const ALL: [Pass; 17] = [
+        Pass::Neighbors,
+        Pass::Density,
+        Pass::Eos,
+        Pass::BufferState,
+        Pass::Walls,
+        Pass::WallTemperature,
+        Pass::Colour,
+        Pass::ColourGradient,
+        Pass::ContactAngle,
+        Pass::Curvature,
+        Pass::Momentum,
+        Pass::SurfaceForce,
+        Pass::Temperature,
+        Pass::Shifting,
+        Pass::BufferTransfer,
+        Pass::TimeStep,
+        Pass::Integrate,
+    ];
+
+    /// Stable name (the binding's timings() keys and the bench's pass table).
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::Neighbors => "neighbors",
+            Pass::Density => "density",
+            Pass::Eos => "eos",
+            Pass::BufferState => "buffer_state",
+            Pass::Walls => "walls",
+            Pass::WallTemperature => "wall_temperature",
+            Pass::Colour => "colour",
+            Pass::ColourGradient => "colour_gradient",
+            Pass::ContactAngle => "contact_angle",
+            Pass::Curvature => "curvature",
+            Pass::Momentum => "momentum",
+            Pass::SurfaceForce => "surface_force",
+            Pass::Temperature => "temperature",
+            Pass::Shifting => "shifting",
+            Pass::BufferTransfer => "buffer_transfer",
+            Pass::TimeStep => "time_step",
+            Pass::Integrate => "integrate",
+        }
+    }
+
+    /// The coarse stage it belongs to (the five buckets the progress line and older benches use).
+    pub fn stage(self) -> &'static str {
+        match self {
+            Pass::Neighbors => "neighbors",
+            Pass::Density | Pass::Eos | Pass::BufferState | Pass::Walls | Pass::Momentum | Pass::SurfaceForce => "rates",
+            Pass::Colour | Pass::ColourGradient | Pass::ContactAngle | Pass::Curvature => "interface",
+            Pass::WallTemperature | Pass::Temperature => "energy",
+            Pass::Shifting | Pass::BufferTransfer | Pass::TimeStep | Pass::Integrate => "integrate",
+        }
+    }
+}
+
+/// Accumulated wall-clock seconds and calls per pass, for benchmarks and the progress line.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Timings {
-    /// Cell list, re-sort and CSR neighbour list.
-    pub neighbors: f64,
-    /// Density, EOS, grad-h, wall extrapolation and the momentum pass (which also gathers
-    /// the conduction, pressure-work and dissipation sums of the energy equation).
-    pub rates: f64,
-    /// Colour, colour gradient and curvature passes.
-    pub interface: f64,
-    /// Wall temperatures, the temperature update and property updates.
-    pub energy: f64,
-    /// Kicks, drift, time step and state checks.
-    pub integrate: f64,
+    /// Seconds per pass, indexed by `Pass as usize`.
+    pub seconds: [f64; Pass::ALL.len()],
+    /// Times each pass ran (initial rate passes included).
+    pub calls: [u64; Pass::ALL.len()],
     /// Steps timed.
     pub steps: u64,
+}
+
+impl Timings {
+    /// Seconds spent in `pass`.
+    pub fn seconds(&self, pass: Pass) -> f64 {
+        self.seconds[pass as usize]
+    }
+    /// Times `pass` ran.
+    pub fn calls(&self, pass: Pass) -> u64 {
+        self.calls[pass as usize]
+    }
+    /// Seconds of one coarse stage (`Pass::stage`): the sum of its passes.
+    pub fn stage(&self, stage: &str) -> f64 {
+        Pass::ALL.iter().filter(|p| p.stage() == stage).map(|p| self.seconds(*p)).sum()
+    }
+    /// Cell list, re-sort and CSR neighbour list.
+    pub fn neighbors(&self) -> f64 {
+        self.stage("neighbors")
+    }
+    /// Density, EOS, buffer and wall extrapolation, momentum and surface forces.
+    pub fn rates(&self) -> f64 {
+        self.stage("rates")
+    }
+    /// Colour, colour gradient, contact-angle normals and curvature.
+    pub fn interface(&self) -> f64 {
+        self.stage("interface")
+    }
+    /// Wall temperatures, the temperature update and property updates.
+    pub fn energy(&self) -> f64 {
+        self.stage("energy")
+    }
+    /// Kicks, drift, shifting, buffer transfer, time step and state checks.
+    pub fn integrate(&self) -> f64 {
+        self.stage("integrate")
+    }
+    /// One Instant per pass per step: far below the passes' own cost.
+    fn record(&mut self, pass: Pass, since: Instant) {
+        self.add_time(pass, since);
+        self.calls[pass as usize] += 1;
+    }
+    /// More time for a pass already counted in this step (the integrator's second half).
+    fn add_time(&mut self, pass: Pass, since: Instant) {
+        self.seconds[pass as usize] += since.elapsed().as_secs_f64();
+    }
 }
 
 /// What a continued run needs besides the particle fields: the buffers' mass counters and
@@ -462,7 +596,7 @@ where
             return Err(SphError::TimeStepCollapsed { step: self.step, time: self.time, dt: l.dt, floor, rule, limit: binding, inputs });
         }
         self.limits = Some(l);
-        self.timings.integrate += t0.elapsed().as_secs_f64();
+        self.timings.record(Pass::TimeStep, t0);
         Ok(l.dt)
     }
 
@@ -471,14 +605,16 @@ where
         kick(&mut self.p, 0.5 * dt);
         if self.cfg.advection {
             drift(&mut self.p, dt, &self.cfg.domain);
-            if let Some(coef) = self.cfg.particle_shifting {
-                match self.cfg.kernel {
-                    KernelKind::CubicSpline => self.shift_pass::<CubicSpline>(coef),
-                    KernelKind::WendlandC2 => self.shift_pass::<WendlandC2>(coef),
-                }
-            }
         }
-        self.timings.integrate += t0.elapsed().as_secs_f64();
+        self.timings.record(Pass::Integrate, t0);
+        if let (true, Some(coef)) = (self.cfg.advection, self.cfg.particle_shifting) {
+            let t = Instant::now();
+            match self.cfg.kernel {
+                KernelKind::CubicSpline => self.shift_pass::<CubicSpline>(coef),
+                KernelKind::WendlandC2 => self.shift_pass::<WendlandC2>(coef),
+            }
+            self.timings.record(Pass::Shifting, t);
+        }
         match self.cfg.kernel {
             KernelKind::CubicSpline => self.advance_rates::<CubicSpline>(dt)?,
             KernelKind::WendlandC2 => self.advance_rates::<WendlandC2>(dt)?,
@@ -487,11 +623,15 @@ where
         kick(&mut self.p, 0.5 * dt);
         self.time += dt;
         self.step += 1;
+        self.timings.add_time(Pass::Integrate, t1);
         if self.has_buffers {
+            let t = Instant::now();
             self.transfer_buffers();
+            self.timings.record(Pass::BufferTransfer, t);
         }
+        let t2 = Instant::now();
         self.check_state()?;
-        self.timings.integrate += t1.elapsed().as_secs_f64();
+        self.timings.add_time(Pass::Integrate, t2);
         self.timings.steps += 1;
         Ok(())
     }
@@ -531,8 +671,8 @@ where
         let t0 = Instant::now();
         self.rate_time = self.time + dt;
         self.update_neighbors::<K>()?;
+        self.timings.record(Pass::Neighbors, t0);
         let t1 = Instant::now();
-        self.timings.neighbors += (t1 - t0).as_secs_f64();
         match self.cfg.formulation {
             Formulation::Paper => {
                 self.density_pass::<K>();
@@ -540,11 +680,9 @@ where
             }
             Formulation::HuAdams2006 => self.number_density_pass::<K>(),
         }
-        self.timings.rates += t1.elapsed().as_secs_f64();
+        self.timings.record(Pass::Density, t1);
         if self.cfg.energy {
-            let t2 = Instant::now();
             self.wall_temperature_pass::<K>();
-            self.timings.energy += t2.elapsed().as_secs_f64();
         }
         self.interface_passes::<K>();
         self.force_passes::<K>();
@@ -564,15 +702,21 @@ where
 
     fn compute_rates_with<K: Kernel<D>>(&mut self) -> Result<()> {
         self.rate_time = self.time;
+        let t0 = Instant::now();
         self.update_neighbors::<K>()?;
+        self.timings.record(Pass::Neighbors, t0);
+        let t1 = Instant::now();
         match self.cfg.formulation {
             // ρ̇ is only needed for f_i (grad-h) here; the density itself does not move.
             Formulation::Paper => self.density_pass::<K>(),
             Formulation::HuAdams2006 => self.number_density_pass::<K>(),
         }
+        self.timings.record(Pass::Density, t1);
         if self.cfg.energy {
             self.wall_temperature_pass::<K>();
+            let t2 = Instant::now();
             update_properties(&mut self.p, &self.cfg);
+            self.timings.record(Pass::Temperature, t2);
         }
         self.interface_passes::<K>();
         self.force_passes::<K>();
@@ -589,10 +733,12 @@ where
         if !self.has_walls {
             return;
         }
+        let t0 = Instant::now();
         let mut t = std::mem::take(&mut self.scratch_p);
         extrapolate_wall_temperature::<K, D>(&self.ctx(), &mut t);
         // Fluid entries are copies of their own temperature, so one swap updates the walls.
         self.scratch_p = std::mem::replace(&mut self.p.temperature, t);
+        self.timings.record(Pass::WallTemperature, t0);
     }
 
     /// T_{n+1} = T_n + dt dT/dt, the rate gathered by the momentum pass at the drifted positions
@@ -604,7 +750,7 @@ where
         let p = &mut self.p;
         p.temperature.par_iter_mut().zip(p.dtemp.par_iter()).with_min_len(MIN_ROWS).for_each(|(t, dt_rate)| *t += dt * dt_rate);
         update_properties(&mut self.p, &self.cfg);
-        self.timings.energy += t0.elapsed().as_secs_f64();
+        self.timings.record(Pass::Temperature, t0);
     }
 
     /// Colour, colour gradient and curvature (paper eqs 12, 14, 16), when there is an interface.
@@ -619,6 +765,8 @@ where
             self.scratch_kappa.0 = scratch;
         }
         self.p.colour = c;
+        self.timings.record(Pass::Colour, t0);
+        let t1 = Instant::now();
         let mut n = std::mem::take(&mut self.p.normal);
         if it.dsigma_dt != 0.0 {
             let mut gt = std::mem::take(&mut self.p.grad_t);
@@ -627,7 +775,9 @@ where
         } else {
             colour_gradient::<K, D>(&self.ctx(), &self.p.colour, &mut n, None, self.has_wetting);
         }
+        self.timings.record(Pass::ColourGradient, t1);
         if self.has_wetting {
+            let t2 = Instant::now();
             let mut out = std::mem::take(&mut self.scratch_n);
             out.resize(n.len(), VecD::<D>::zeros());
             let adhesion = self.cfg.wetting_model == WettingModel::Adhesion;
@@ -635,8 +785,10 @@ where
             contact_angle_normals::<K, D>(&self.ctx(), &n, self.cfg.csf_threshold, blend, adhesion, &mut out);
             self.scratch_n = n;
             n = out;
+            self.timings.record(Pass::ContactAngle, t2);
         }
         self.p.normal = n;
+        let t3 = Instant::now();
         let mut k = std::mem::take(&mut self.p.curvature);
         curvature::<K, D>(&self.ctx(), &self.p.normal, self.cfg.csf_threshold, &mut k);
         if self.cfg.curvature_passes > 0 {
@@ -645,7 +797,7 @@ where
             self.scratch_kappa = (scratch, weights);
         }
         self.p.curvature = k;
-        self.timings.interface += t0.elapsed().as_secs_f64();
+        self.timings.record(Pass::Curvature, t3);
     }
 
     fn density_pass<K: Kernel<D>>(&mut self) {
@@ -718,10 +870,14 @@ where
                 }
             });
         }
+        self.timings.record(Pass::Eos, t0);
         if self.has_buffers {
+            let t = Instant::now();
             self.buffer_state_pass::<K>();
+            self.timings.record(Pass::BufferState, t);
         }
         if self.has_walls {
+            let t = Instant::now();
             let mut wp = std::mem::take(&mut self.scratch_p);
             let mut wr = std::mem::take(&mut self.scratch_rho);
             let mut vg = std::mem::take(&mut self.p.v_ghost);
@@ -736,7 +892,9 @@ where
             });
             self.scratch_p = wp;
             self.scratch_rho = wr;
+            self.timings.record(Pass::Walls, t);
         }
+        let t1 = Instant::now();
         let grad_h = self.cfg.smoothing == SmoothingMode::GradH;
         let (gauge, g) = match self.cfg.interfaces.first() {
             Some(it) if self.cfg.laplace_gauge && !self.has_wetting => laplace_gauge(&self.ctx(), it, self.cfg.csf_threshold),
@@ -755,7 +913,9 @@ where
         if self.cfg.viscous_transpose {
             viscous_transpose::<K, D>(&self.ctx(), &mut a);
         }
+        self.timings.record(Pass::Momentum, t1);
         if let Some(it) = self.cfg.interfaces.first() {
+            let t = Instant::now();
             let mut a_s = std::mem::take(&mut self.p.a_surface);
             let mut mg = std::mem::take(&mut self.p.marangoni);
             surface_acceleration(&self.ctx(), it, self.cfg.csf_threshold, self.cfg.csf_density_scaled, g, &mut a_s, &mut mg);
@@ -776,9 +936,9 @@ where
             }
             self.p.a_surface = a_s;
             self.p.marangoni = mg;
+            self.timings.record(Pass::SurfaceForce, t);
         }
         self.p.a = a;
-        self.timings.rates += t0.elapsed().as_secs_f64();
     }
 
     /// Inlet pressure extrapolated from the fluid (with the density the EOS gives it) and

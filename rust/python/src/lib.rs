@@ -4,6 +4,7 @@ use marangoni::materials::{PropertyLaw, ThermalProps};
 use marangoni::particles::WallThermal;
 use marangoni::neighbors::Domain;
 use marangoni::particles::{Kind, Particles};
+use marangoni::simulation::Pass;
 use marangoni::{Dim, DimOps, Real, RunState, Simulation as Engine, SphError, VecD};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::create_exception;
@@ -791,16 +792,22 @@ impl Simulation {
         Ok(d)
     }
 
-    /// Seconds spent per stage so far: neighbors, rates, integrate, and the steps timed.
+    /// Seconds spent so far per stage (neighbors, rates, interface, energy, integrate: sums
+    /// of their passes), per pass ("pass.<name>") and calls per pass ("calls.<name>"; 0 for
+    /// a pass the scene skips), and the steps timed.
     fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let t = dispatch!(self, s => s.timings());
         let d = PyDict::new(py);
-        d.set_item("neighbors", t.neighbors)?;
-        d.set_item("rates", t.rates)?;
-        d.set_item("interface", t.interface)?;
-        d.set_item("energy", t.energy)?;
-        d.set_item("integrate", t.integrate)?;
+        d.set_item("neighbors", t.neighbors())?;
+        d.set_item("rates", t.rates())?;
+        d.set_item("interface", t.interface())?;
+        d.set_item("energy", t.energy())?;
+        d.set_item("integrate", t.integrate())?;
         d.set_item("steps", t.steps)?;
+        for pass in Pass::ALL {
+            d.set_item(format!("pass.{}", pass.name()), t.seconds(pass))?;
+            d.set_item(format!("calls.{}", pass.name()), t.calls(pass))?;
+        }
         Ok(d)
     }
 }
