@@ -80,14 +80,23 @@ def single_phase(particles: int, threads: int) -> Simulation:
     return scene.build()
 
 
-def _drop_box(particles: int, threads: int, thermal: bool) -> Simulation:
+def _drop_box(particles: int, threads: int, thermal: bool, walls: bool = False, wetting: bool = False,
+              formulation: str | None = None, smoothing: str = "fixed", shifting: bool = False) -> Simulation:
     """A drop of radius L/4 in a doubly periodic box (Hu & Adams formulation, CSF; with
     ``thermal`` also the energy equation, sigma(T) and the Marangoni stress in a linear
-    temperature field): the step of issues 3 and 4 at ``particles`` particles."""
+    temperature field): the step of issues 3 and 4 at ``particles`` particles.
+
+    The other switches only add the model a scene may not need (issue 23, item 3): no-slip
+    walls on the bottom and top (``wetting``: with a 90 degree contact angle), the paper's
+    formulation with fixed h or grad-h, particle shifting."""
     side = max(12, round(math.sqrt(particles)))
     dx = 1.0 / side
-    scene = Scene(dim=2, dx=dx, domain_min=(0.0, 0.0), domain_max=(1.0, 1.0), periodic=(True, True),
-                  threads=threads, length_scale=0.25)
+    scene = Scene(dim=2, dx=dx, domain_min=(0.0, 0.0), domain_max=(1.0, 1.0), periodic=(True, not walls),
+                  threads=threads, length_scale=0.25, formulation=formulation, smoothing=smoothing,
+                  particle_shifting={"density_gradient": 0.1} if shifting else None)
+    if walls:
+        for wall_side in ("bottom", "top"):
+            scene.add_wall(wall_side, contact_angle=90.0 if wetting else None)
     extra = {"conductivity": 1.0, "heat_capacity": 1.0} if thermal else {}
     scene.add_fluid(Fluid("outer", density=1.0, viscosity=0.1, **extra))
     scene.add_fluid(Fluid("drop", density=1.0, viscosity=0.1, **extra))
@@ -113,6 +122,92 @@ def two_phase(particles: int, threads: int) -> Simulation:
 def thermocapillary(particles: int, threads: int) -> Simulation:
     """Drop in a linear temperature field: CSF + grad T + Marangoni + conduction, issue 4."""
     return _drop_box(particles, threads, thermal=True)
+
+
+#: The cases of ``--case all`` (the variants below only serve the pass table).
+MAIN_CASES = ("single-phase", "two-phase", "thermocapillary")
+
+
+@case("two-phase-walls")
+def two_phase_walls(particles: int, threads: int) -> Simulation:
+    """The two-phase drop between no-slip bottom and top walls."""
+    return _drop_box(particles, threads, thermal=False, walls=True)
+
+
+@case("thermocapillary-walls")
+def thermocapillary_walls(particles: int, threads: int) -> Simulation:
+    """The thermocapillary drop between adiabatic no-slip walls (wall temperatures extrapolated)."""
+    return _drop_box(particles, threads, thermal=True, walls=True)
+
+
+@case("thermocapillary-wetting")
+def thermocapillary_wetting(particles: int, threads: int) -> Simulation:
+    """The same walls with a 90 degree contact angle (contact-angle normals every step)."""
+    return _drop_box(particles, threads, thermal=True, walls=True, wetting=True)
+
+
+@case("two-phase-paper")
+def two_phase_paper(particles: int, threads: int) -> Simulation:
+    """The two-phase drop in the paper's formulation (continuity density), fixed h."""
+    return _drop_box(particles, threads, thermal=False, formulation="paper")
+
+
+@case("two-phase-grad-h")
+def two_phase_grad_h(particles: int, threads: int) -> Simulation:
+    """The same with variable h and the grad-h factors (paper eqs 5-8)."""
+    return _drop_box(particles, threads, thermal=False, formulation="paper", smoothing="grad_h")
+
+
+@case("two-phase-shifting")
+def two_phase_shifting(particles: int, threads: int) -> Simulation:
+    """The two-phase drop with particle shifting (density-gradient coefficient 0.1)."""
+    return _drop_box(particles, threads, thermal=False, shifting=True)
+
+
+def _channel(particles: int, threads: int, buffers: bool) -> Simulation:
+    """Water between no-slip walls moving at 1 % of the sound speed along x: periodic in x,
+    or fed by an inlet on the left and drained by an outlet on the right (``buffers``)."""
+    side = max(12, round(math.sqrt(particles)))
+    dx = 1.0e-3
+    length = side * dx
+    u = 0.01
+    scene = Scene(dim=2, dx=dx, domain_min=(0.0, 0.0), domain_max=(length, length), periodic=(not buffers, False),
+                  threads=threads)
+    water = scene.add_fluid(Fluid("water", density=1000.0, viscosity=1.0e-3, sound_speed=1.0))
+    scene.add_region(water, Box((0.0, 0.0), (length, length)), velocity=lambda x: np.tile([u, 0.0], (len(x), 1)))
+    scene.add_wall("bottom")
+    scene.add_wall("top")
+    if buffers:
+        scene.add_inlet("left", fluid=water, velocity=u)
+        scene.add_outlet("right")
+    return scene.build()
+
+
+@case("channel")
+def channel(particles: int, threads: int) -> Simulation:
+    """Single-phase water between walls, periodic along the channel."""
+    return _channel(particles, threads, buffers=False)
+
+
+@case("channel-buffers")
+def channel_buffers(particles: int, threads: int) -> Simulation:
+    """The same channel with an inlet and an outlet buffer (inflow/outflow passes)."""
+    return _channel(particles, threads, buffers=True)
+
+
+#: (scene, reference): the reference runs the model the scene leaves out; the pass table
+#: reports what the reference spends in the passes the scene skips (issue 23, item 3).
+SKIP_PAIRS = (
+    ("two-phase", "two-phase-walls"),
+    ("two-phase", "thermocapillary"),
+    ("thermocapillary", "thermocapillary-walls"),
+    ("thermocapillary-walls", "thermocapillary-wetting"),
+    ("two-phase", "two-phase-shifting"),
+    ("two-phase-paper", "two-phase-grad-h"),
+    ("channel", "channel-buffers"),
+)
+#: The scenes of ``--case variants``: every scene of SKIP_PAIRS once.
+VARIANTS = tuple(dict.fromkeys(name for pair in SKIP_PAIRS for name in pair))
 
 
 # --------------------------------------------------------------------------------------
@@ -165,8 +260,15 @@ def _own_cpu_s() -> float:
 
 
 def _timings(core: Any) -> dict[str, float]:
+    """The stage keys, and the per-pass ``pass.<name>`` seconds and ``calls.<name>`` counts."""
     t = core.timings()
-    return {k: float(t.get(k, 0.0)) for k in (*STAGES, "steps")}
+    out = {k: float(v) for k, v in t.items() if k.startswith(("pass.", "calls."))}
+    out.update({k: float(t.get(k, 0.0)) for k in (*STAGES, "steps")})
+    return out
+
+
+def _pass_names(t: dict[str, float]) -> list[str]:
+    return [k[len("pass."):] for k in t if k.startswith("pass.")]
 
 
 def _neighbor_pairs(core: Any) -> int | None:
@@ -214,6 +316,8 @@ def run_one(name: str, particles: int, threads: int, steps: int | None, warmup: 
     ms = 1e3 * wall / steps
     stages["other"] = max(0.0, ms - sum(stages.values()))
     pairs = _neighbor_pairs(core)
+    names = _pass_names(after)
+    calls = {k: int(after[f"calls.{k}"] - before[f"calls.{k}"]) for k in names}
     return {
         "case": name,
         "threads": int(core.threads),
@@ -224,6 +328,10 @@ def run_one(name: str, particles: int, threads: int, steps: int | None, warmup: 
         "particle_steps_per_s": round(n * steps / wall, 1),
         "speedup": None,
         "stages_ms_per_step": {k: round(v, 3) for k, v in stages.items()},
+        "passes_ms_per_step": {k: round(1e3 * (after[f"pass.{k}"] - before[f"pass.{k}"]) / steps, 4) for k in names},
+        "pass_calls": calls,
+        # Passes never entered in the timed window: the scene does not need them.
+        "skipped": [k for k in names if calls[k] == 0],
         "neighbor_pairs": pairs,
         "pairs_per_particle": None if pairs is None else round(pairs / n, 2),
         "machine": machine,
@@ -300,6 +408,64 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
     return "\n".join(out)
 
 
+def _label(r: dict[str, Any]) -> str:
+    return f"{r['case']}/{r['threads']}t"
+
+
+def format_passes(rows: Sequence[dict[str, Any]]) -> str:
+    """ms/step per pass and scene ("-": 0 calls, the scene skipped the pass), then for every
+    (scene, reference) of :data:`SKIP_PAIRS` present at the same thread count what the
+    reference spends in the passes the scene skips."""
+    if not rows:
+        return ""
+    names = list(rows[0]["passes_ms_per_step"])
+    head = ("pass", *(_label(r) for r in rows))
+    lines = [head]
+    for k in names:
+        lines.append((k, *("-" if r["pass_calls"][k] == 0 else f"{r['passes_ms_per_step'][k]:.3f}" for r in rows)))
+    lines.append(("whole step", *(f"{r['ms_per_step']:.3f}" for r in rows)))
+    lines.append(("particles", *(str(r["particles"]) for r in rows)))
+    widths = [max(len(row[k]) for row in lines) for k in range(len(head))]
+    out = ["  ".join(c.rjust(w) if k else c.ljust(w) for k, (c, w) in enumerate(zip(row, widths))) for row in lines]
+    out.append('ms per step; "-" = 0 calls in the timed window (the scene skips the pass)')
+    pairs = []
+    for r in rows:
+        for scene, ref in SKIP_PAIRS:
+            b = next((x for x in rows if x["case"] == ref and x["threads"] == r["threads"]), None)
+            if r["case"] == scene and b is not None:
+                pairs.append(skip_saving(r, b))
+    if pairs:
+        head2 = ("scene", "reference", "skipped (reference runs them)", "saved ms/step", "scene ms/step", "ref ms/step", "ref - scene", "us/p-step scene", "us/p-step ref")
+        lines = [head2]
+        for p in pairs:
+            lines.append((p["scene"], p["reference"], ",".join(p["skipped"]) or "(none)", f"{p['saved_ms_per_step']:.3f}",
+                          f"{p['scene_ms_per_step']:.3f}", f"{p['reference_ms_per_step']:.3f}",
+                          f"{p['reference_ms_per_step'] - p['scene_ms_per_step']:.3f}",
+                          f"{p['scene_us_per_particle_step']:.3f}", f"{p['reference_us_per_particle_step']:.3f}"))
+        widths = [max(len(row[k]) for row in lines) for k in range(len(head2))]
+        out.append("")
+        out.extend("  ".join(c.rjust(w) if k > 2 else c.ljust(w) for k, (c, w) in enumerate(zip(row, widths))) for row in lines)
+        out.append("saved = the reference's ms/step in the passes the scene skips; us/p-step = wall us per particle-step "
+                   "(the scenes' particle counts differ by the wall and buffer particles); ref - scene also holds the model's "
+                   "cost inside shared passes (energy sums in momentum, grad T in colour_gradient, grad-h in density)")
+    return "\n".join(out)
+
+
+def skip_saving(scene: dict[str, Any], ref: dict[str, Any]) -> dict[str, Any]:
+    """The passes ``scene`` skips and ``ref`` runs, and the reference's ms/step in them."""
+    skipped = [k for k in scene["skipped"] if ref["pass_calls"].get(k, 0) > 0]
+    return {
+        "scene": _label(scene),
+        "reference": _label(ref),
+        "skipped": skipped,
+        "saved_ms_per_step": round(sum(ref["passes_ms_per_step"][k] for k in skipped), 4),
+        "scene_ms_per_step": scene["ms_per_step"],
+        "reference_ms_per_step": ref["ms_per_step"],
+        "scene_us_per_particle_step": round(1e6 / scene["particle_steps_per_s"], 4),
+        "reference_us_per_particle_step": round(1e6 / ref["particle_steps_per_s"], 4),
+    }
+
+
 def _thread_list(text: str) -> list[int]:
     try:
         out = [int(t) for t in text.split(",") if t.strip()]
@@ -328,7 +494,10 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument("--threads", type=_thread_list, default=[1, 2], help="comma-separated thread counts (default 1,2)")
     p.add_argument("--repeat", type=_positive_int, default=1, help="runs per configuration; the fastest is reported (default 1)")
     p.add_argument("--warmup", type=int, default=3, help="untimed steps before timing (default 3)")
-    p.add_argument("--case", default="single-phase", help=f"comma-separated cases or 'all' (known: {', '.join(CASES)})")
+    p.add_argument("--case", default="single-phase",
+                   help=f"comma-separated cases, 'all' ({', '.join(MAIN_CASES)}) or 'variants' (the pass-skipping scenes; known: {', '.join(CASES)})")
+    p.add_argument("--passes", action="store_true",
+                   help="print ms/step per engine pass and the passes each scene skips (with --case variants: the measured savings)")
     return p
 
 
@@ -345,7 +514,8 @@ def main(argv: Sequence[str] | argparse.Namespace | None = None) -> int:
             args.threads = _thread_list(args.threads)
     else:
         args = parser().parse_args(list(argv) if argv is not None else None)
-    names = list(CASES) if args.case == "all" else [c.strip() for c in args.case.split(",") if c.strip()]
+    groups = {"all": list(MAIN_CASES), "variants": list(VARIANTS)}
+    names = groups.get(args.case) or [c.strip() for c in args.case.split(",") if c.strip()]
     unknown = [c for c in names if c not in CASES]
     if unknown or not names:
         print(f"marangoni bench: unknown case {', '.join(unknown) or repr(args.case)}; known: {', '.join(CASES)}, all", file=sys.stderr)
@@ -356,6 +526,9 @@ def main(argv: Sequence[str] | argparse.Namespace | None = None) -> int:
         print(json.dumps(rows, indent=2))
     else:
         print(format_table(rows))
+        if args.passes:
+            print()
+            print(format_passes(rows))
     return 0
 
 
