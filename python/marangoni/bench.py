@@ -505,8 +505,125 @@ def parser() -> argparse.ArgumentParser:
     return add_arguments(argparse.ArgumentParser(prog="marangoni bench", description="Time whole SPH steps per case and thread count."))
 
 
+# --------------------------------------------------------------------------------------
+# Paper cases: physical time per wall hour (issue 23, item 4)
+# --------------------------------------------------------------------------------------
+
+#: The built-in cases of ``marangoni bench cases`` (the paper's A and B, docs/paper-cases.md).
+PAPER_CASES = ("droplet-migration", "microchannel-coalescence")
+#: Default wall budget per case [s] and warm-up steps before it.
+CASE_WALL_S = 60.0
+CASE_WARMUP_STEPS = 3
+
+
+def run_case(name: str, wall_s: float = CASE_WALL_S, warmup: int = CASE_WARMUP_STEPS, threads: int | None = None) -> dict[str, Any]:
+    """Build built-in case ``name`` at its default resolution as ``marangoni run`` does, warm
+    up, step it through ``Simulation.run`` (no output, no tracking: the engine and its
+    interface checks) for ``wall_s`` seconds, and return the throughput row."""
+    from .casefile import load_case
+
+    scene, opts = load_case(name)
+    if threads is not None:
+        scene.threads = threads
+    with warnings.catch_warnings():  # the cases' own resolution notes; `marangoni run` prints them
+        warnings.simplefilter("ignore")
+        sim = scene.build()
+    sim.run_options.update(opts)
+    t_end = float(opts["t_end"])
+    machine = machine_state()
+    sim.step(max(1, warmup))  # first rates, first re-sort, workers spun up
+    t0, steps0 = sim.time, sim.step_count
+    busy0, own0 = _system_busy_s(), _own_cpu_s()
+    w0 = time.perf_counter()
+    sim.run(t_end, progress=False, max_wall_s=wall_s)
+    wall = time.perf_counter() - w0
+    own = (_own_cpu_s() - own0) / wall
+    busy1 = _system_busy_s()
+    machine["other_cpu_load"] = None if busy0 is None or busy1 is None else round(max(0.0, (busy1 - busy0) / wall - own), 2)
+    machine["own_cpu_load"] = round(own, 2)
+    machine["loadavg_after"] = machine_state()["loadavg"]
+    advanced = sim.time - t0
+    per_hour = advanced / wall * 3600.0
+    steps = sim.step_count - steps0
+    return {
+        "case": name,
+        "resolution": opts.get("resolution"),
+        "dx": scene.dx,
+        "particles": int(sim.n_particles),
+        "threads": int(sim.threads),
+        "steps": steps,
+        "wall_s": round(wall, 3),
+        "sim_time_start_s": t0,
+        "sim_time_advanced_s": advanced,
+        "mean_dt_s": advanced / steps if steps else None,
+        "ms_per_step": round(1e3 * wall / steps, 3) if steps else None,
+        "physical_s_per_wall_hour": per_hour,
+        "t_end_s": t_end,
+        # At the rate of this window; dt and the interface's cost change over a run.
+        "projected_wall_hours_to_t_end": t_end / per_hour if per_hour > 0 else math.inf,
+        "machine": machine,
+    }
+
+
+def format_cases(rows: Sequence[dict[str, Any]]) -> str:
+    """A fixed-width table of ``run_case`` rows."""
+    head = ("case", "particles", "thr", "steps", "wall s", "ms/step", "mean dt s", "sim s", "sim s / wall h", "t_end s", "proj. wall h", "others' load", "loadavg")
+    lines = [head]
+    for r in rows:
+        m = r["machine"]
+        lines.append((r["case"], str(r["particles"]), str(r["threads"]), str(r["steps"]), f"{r['wall_s']:.1f}",
+                      "-" if r["ms_per_step"] is None else f"{r['ms_per_step']:.2f}",
+                      "-" if r["mean_dt_s"] is None else f"{r['mean_dt_s']:.3e}",
+                      f"{r['sim_time_advanced_s']:.4e}", f"{r['physical_s_per_wall_hour']:.4g}", f"{r['t_end_s']:g}",
+                      f"{r['projected_wall_hours_to_t_end']:.3g}",
+                      "-" if m.get("other_cpu_load") is None else f"{m['other_cpu_load']:.2f}",
+                      str(m["loadavg"])))
+    widths = [max(len(row[k]) for row in lines) for k in range(len(head))]
+    out = ["  ".join(c.rjust(w) if k else c.ljust(w) for k, (c, w) in enumerate(zip(row, widths))) for row in lines]
+    if rows:
+        m = rows[0]["machine"]
+        out.append("")
+        out.append(f"machine: {m['cpu_model']}, {m['nproc']} CPUs ({m['usable_cpus']} usable); "
+                   "proj. wall h = t_end / (sim s / wall h) at this window's rate; loadavg at the start of each case")
+    return "\n".join(out)
+
+
+def cases_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="marangoni bench cases",
+                                description="Physical time per wall hour of the paper cases at their default resolution.")
+    p.add_argument("names", nargs="*", default=list(PAPER_CASES), help=f"built-in cases (default: {' '.join(PAPER_CASES)})")
+    p.add_argument("--wall", type=float, default=CASE_WALL_S, help=f"timed wall seconds per case (default {CASE_WALL_S:g})")
+    p.add_argument("--warmup", type=int, default=CASE_WARMUP_STEPS, help=f"untimed steps first (default {CASE_WARMUP_STEPS})")
+    p.add_argument("--threads", type=int, default=None, help="worker threads (default: the case's own; 0 = all cores)")
+    p.add_argument("--json", action="store_true", help="print a JSON list of rows instead of a table")
+    return p
+
+
+def cases_main(argv: Sequence[str]) -> int:
+    """``marangoni bench cases [NAME ...] [--wall S] [--json]``."""
+    args = cases_parser().parse_args(list(argv))
+    if not (math.isfinite(args.wall) and args.wall > 0):
+        print(f"marangoni bench cases: --wall {args.wall}: must be a time > 0 s", file=sys.stderr)
+        return 2
+    rows = []
+    for name in args.names:
+        if not args.json:
+            print(f"bench cases: {name}, {args.wall:g} s ...", file=sys.stderr, flush=True)
+        try:
+            rows.append(run_case(name, args.wall, max(1, args.warmup), args.threads))
+        except (FileNotFoundError, ValueError) as exc:
+            print(f"marangoni bench cases: {exc}", file=sys.stderr)
+            return 2
+    print(json.dumps(rows, indent=2) if args.json else format_cases(rows))
+    return 0
+
+
 def main(argv: Sequence[str] | argparse.Namespace | None = None) -> int:
     """Entry point of ``marangoni bench``; accepts an argument list or already parsed args."""
+    if isinstance(argv, (list, tuple)) and argv and argv[0] == "cases":
+        return cases_main(argv[1:])
+    if argv is None and sys.argv[1:2] == ["cases"]:
+        return cases_main(sys.argv[2:])
     if isinstance(argv, argparse.Namespace):
         defaults = vars(parser().parse_args([]))
         args = argparse.Namespace(**{**defaults, **{k: v for k, v in vars(argv).items() if k in defaults and v is not None}})
