@@ -552,7 +552,7 @@ def run_case(name: str, wall_s: float = CASE_WALL_S, warmup: int = CASE_WARMUP_S
         "particles": int(sim.n_particles),
         "threads": int(sim.threads),
         "steps": steps,
-        "wall_s": round(wall, 3),
+        "wall_s": round(wall, 6),
         "sim_time_start_s": t0,
         "sim_time_advanced_s": advanced,
         "mean_dt_s": advanced / steps if steps else None,
