@@ -113,6 +113,7 @@ def test_bench_cases_rows(capsys):
         assert r["projected_wall_hours_to_t_end"] == pytest.approx(r["t_end_s"] / r["physical_s_per_wall_hour"])
         assert r["mean_dt_s"] == pytest.approx(r["sim_time_advanced_s"] / r["steps"])
         assert math.isfinite(r["ms_per_step"]) and r["ms_per_step"] > 0
+        assert r["failed"] is None  # 0.05 s is far from any known failure of the cases
         assert {"nproc", "loadavg", "other_cpu_load", "cpu_model"} <= set(r["machine"])
 
 

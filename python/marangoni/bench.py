@@ -521,6 +521,7 @@ def run_case(name: str, wall_s: float = CASE_WALL_S, warmup: int = CASE_WARMUP_S
     up, step it through ``Simulation.run`` (no output, no tracking: the engine and its
     interface checks) for ``wall_s`` seconds, and return the throughput row."""
     from .casefile import load_case
+    from .errors import InstabilityError
 
     scene, opts = load_case(name)
     if threads is not None:
@@ -535,7 +536,11 @@ def run_case(name: str, wall_s: float = CASE_WALL_S, warmup: int = CASE_WARMUP_S
     t0, steps0 = sim.time, sim.step_count
     busy0, own0 = _system_busy_s(), _own_cpu_s()
     w0 = time.perf_counter()
-    sim.run(t_end, progress=False, max_wall_s=wall_s)
+    failed = None
+    try:
+        sim.run(t_end, progress=False, max_wall_s=wall_s)
+    except InstabilityError as exc:  # the rate up to the failure is still the case's rate
+        failed = str(exc).split(";")[0]
     wall = time.perf_counter() - w0
     own = (_own_cpu_s() - own0) / wall
     busy1 = _system_busy_s()
@@ -561,6 +566,8 @@ def run_case(name: str, wall_s: float = CASE_WALL_S, warmup: int = CASE_WARMUP_S
         "t_end_s": t_end,
         # At the rate of this window; dt and the interface's cost change over a run.
         "projected_wall_hours_to_t_end": t_end / per_hour if per_hour > 0 else math.inf,
+        # None, or the instability that ended the window early (the case cannot reach t_end).
+        "failed": failed,
         "machine": machine,
     }
 
@@ -585,6 +592,9 @@ def format_cases(rows: Sequence[dict[str, Any]]) -> str:
         out.append("")
         out.append(f"machine: {m['cpu_model']}, {m['nproc']} CPUs ({m['usable_cpus']} usable); "
                    "proj. wall h = t_end / (sim s / wall h) at this window's rate; loadavg at the start of each case")
+    for r in rows:
+        if r["failed"]:
+            out.append(f"{r['case']}: the window ended early at t = {r['sim_time_start_s'] + r['sim_time_advanced_s']:.4g} s: {r['failed']}")
     return "\n".join(out)
 
 
