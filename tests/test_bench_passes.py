@@ -121,3 +121,12 @@ def test_bench_cases_rejects_bad_input(capsys):
     assert bench.main(["cases", "--wall", "0"]) == 2
     assert bench.main(["cases", "no-such-case", "--wall", "0.05"]) == 2
     capsys.readouterr()
+
+
+def test_bench_cases_pass_split():
+    r = bench.run_case("microchannel-coalescence", wall_s=0.05, warmup=1, threads=1)
+    # Case B needs every model but shifting: wetting walls, energy, an inlet and an outlet.
+    for k in ("contact_angle", "wall_temperature", "temperature", "buffer_state", "buffer_transfer"):
+        assert r["pass_calls"][k] == r["steps"], k
+    assert r["skipped"] == ["shifting"]
+    assert "microchannel-coalescence/1t" in bench.format_passes([r])

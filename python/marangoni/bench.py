@@ -534,6 +534,7 @@ def run_case(name: str, wall_s: float = CASE_WALL_S, warmup: int = CASE_WARMUP_S
     machine = machine_state()
     sim.step(max(1, warmup))  # first rates, first re-sort, workers spun up
     t0, steps0 = sim.time, sim.step_count
+    before = _timings(sim.core)
     busy0, own0 = _system_busy_s(), _own_cpu_s()
     w0 = time.perf_counter()
     failed = None
@@ -550,6 +551,9 @@ def run_case(name: str, wall_s: float = CASE_WALL_S, warmup: int = CASE_WARMUP_S
     advanced = sim.time - t0
     per_hour = advanced / wall * 3600.0
     steps = sim.step_count - steps0
+    after = _timings(sim.core)
+    names = _pass_names(after)
+    calls = {k: int(after[f"calls.{k}"] - before[f"calls.{k}"]) for k in names}
     return {
         "case": name,
         "resolution": opts.get("resolution"),
@@ -562,6 +566,9 @@ def run_case(name: str, wall_s: float = CASE_WALL_S, warmup: int = CASE_WARMUP_S
         "sim_time_advanced_s": advanced,
         "mean_dt_s": advanced / steps if steps else None,
         "ms_per_step": round(1e3 * wall / steps, 3) if steps else None,
+        "passes_ms_per_step": {k: round(1e3 * (after[f"pass.{k}"] - before[f"pass.{k}"]) / max(1, steps), 4) for k in names},
+        "pass_calls": calls,
+        "skipped": [k for k in names if calls[k] == 0],
         "physical_s_per_wall_hour": per_hour,
         "t_end_s": t_end,
         # At the rate of this window; dt and the interface's cost change over a run.
@@ -605,6 +612,7 @@ def cases_parser() -> argparse.ArgumentParser:
     p.add_argument("--wall", type=float, default=CASE_WALL_S, help=f"timed wall seconds per case (default {CASE_WALL_S:g})")
     p.add_argument("--warmup", type=int, default=CASE_WARMUP_STEPS, help=f"untimed steps first (default {CASE_WARMUP_STEPS})")
     p.add_argument("--threads", type=int, default=None, help="worker threads (default: the case's own; 0 = all cores)")
+    p.add_argument("--passes", action="store_true", help="also print ms/step per engine pass")
     p.add_argument("--json", action="store_true", help="print a JSON list of rows instead of a table")
     return p
 
@@ -625,6 +633,9 @@ def cases_main(argv: Sequence[str]) -> int:
             print(f"marangoni bench cases: {exc}", file=sys.stderr)
             return 2
     print(json.dumps(rows, indent=2) if args.json else format_cases(rows))
+    if args.passes and not args.json:
+        print()
+        print(format_passes(rows))
     return 0
 
 
