@@ -170,11 +170,13 @@ where
     };
     // The colour alone tells the band (some neighbour's c̄ differs); outside it n = 0 exactly,
     // and ∇T, which feeds only the Marangoni stress (acting where n ≠ 0), is left at zero.
+    // That holds beside a wetting wall too (every term of n is zero, and the correction only
+    // multiplies n), so the bulk skips its sweeps in wetting scenes as well.
     // Band particles take one sweep, corrected when ∇T is wanted. Particles beside a wetting
     // wall learn that a wall was left out only from the sweep itself: the few that are redo
     // it with the correction.
     let row = |i: usize, with_t: bool| -> (VecD<D>, VecD<D>) {
-        if !one_sided_at_wetting_walls && ctx.nbrs.neighbors(i).iter().all(|&j| colour[j as usize] == colour[i]) {
+        if ctx.nbrs.neighbors(i).iter().all(|&j| colour[j as usize] == colour[i]) {
             return (VecD::<D>::zeros(), VecD::<D>::zeros());
         }
         let first_with_t = with_t && !one_sided_at_wetting_walls;
