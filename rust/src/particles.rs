@@ -101,25 +101,21 @@ impl AsReals for u32 {
     }
 }
 
-impl AsReals for Kind {
-    const WIDTH: usize = 1;
-    fn put(&self, out: &mut Vec<Real>) {
-        out.push(*self as u8 as Real);
-    }
-    fn take(s: &[Real]) -> Option<Self> {
-        u32::take(s).and_then(|c| u8::try_from(c).ok()).and_then(Kind::from_code)
-    }
+/// The u8-coded enums: their code as a real.
+macro_rules! code_as_reals {
+    ($($t:ty),*) => {$(
+        impl AsReals for $t {
+            const WIDTH: usize = 1;
+            fn put(&self, out: &mut Vec<Real>) {
+                out.push(*self as u8 as Real);
+            }
+            fn take(s: &[Real]) -> Option<Self> {
+                u32::take(s).and_then(|c| u8::try_from(c).ok()).and_then(<$t>::from_code)
+            }
+        }
+    )*};
 }
-
-impl AsReals for WallThermal {
-    const WIDTH: usize = 1;
-    fn put(&self, out: &mut Vec<Real>) {
-        out.push(*self as u8 as Real);
-    }
-    fn take(s: &[Real]) -> Option<Self> {
-        u32::take(s).and_then(|c| u8::try_from(c).ok()).and_then(WallThermal::from_code)
-    }
-}
+code_as_reals!(Kind, WallThermal);
 
 impl<const D: usize> AsReals for VecD<D> {
     const WIDTH: usize = D;

@@ -107,10 +107,11 @@ fn inlet_rows_stay_lattice_rows_of_spacing_dx() {
 
 #[test]
 fn an_exhausted_reserve_grows_between_steps() {
-    // No outlet and no reserve: every injection needs a new slot.
+    // No outlet and no reserve: every injection needs a new slot. 150 steps at the acoustic
+    // factor 0.5: the front of the fluid must stay short of the domain's end (no outlet).
     let mut sim = channel(0, false);
     let n0 = sim.particles().len();
-    for _ in 0..300 {
+    for _ in 0..150 {
         sim.step().unwrap();
     }
     let n = sim.particles().len();
