@@ -64,6 +64,23 @@ def test_a_file_without_checkpoints_continues_to_round_off(core, tmp_path):
     assert np.abs(again.velocities - straight.velocities).max() < 1e-3 * np.abs(straight.velocities).max()
 
 
+def test_a_snapshot_whose_checkpoint_is_lost_gives_way_to_the_last_one_that_has_it(core, tmp_path, capsys):
+    # What a SIGKILL inside an HDF5 write can leave for a while: the last good snapshot's
+    # checkpoint unreadable. The run goes back to the one before, and is still bit for bit.
+    out = tmp_path / "run.h5"
+    _drop().build().run(0.1, every=0.05, output=out, progress=False)
+    with h5py.File(out, "a") as f:
+        last = sorted(f["checkpoints"], key=int)[-1]
+        del f["checkpoints"][last]
+    straight = _drop().build()
+    straight.run(0.2, every=0.05, progress=False)
+    again = _drop().build()
+    assert again.resume(out) == pytest.approx(0.05)
+    assert "removed 1 snapshot" in capsys.readouterr().err
+    again.run(0.2, every=0.05, output=out, progress=False)
+    assert _same_state(again, straight) == []
+
+
 def test_a_checkpoint_of_another_scene_is_refused(core, tmp_path):
     sim = _drop().build()
     sim.run(0.01, progress=False)
@@ -361,8 +378,8 @@ def test_a_snapshot_larger_than_a_scene_without_buffers_is_refused(core, tmp_pat
     sim.run(0.02, output=out, progress=False)
     n = sim.n_particles
     bigger = {k: np.concatenate([v, v[:3]]) for k, v in sim.snapshot().items()}
-    with mg.io.RunWriter(out, dim=2, n_particles=n, mode="a") as w:
-        w.write_frame(sim.step_count + 1, 0.03, bigger)
+    with mg.io.RunWriter(out, dim=2, n_particles=n, mode="a") as w:  # with a checkpoint: a usable one
+        w.write_frame(sim.step_count + 1, 0.03, bigger, checkpoint=sim.core.checkpoint())
         w.append_diagnostics({"step": sim.step_count + 1, "time": 0.03})
     with pytest.raises(ValueError, match=rf"n_particles: the snapshot at step {sim.step_count + 1} has {n + 3}, "
                                          rf"this scene has {n} \(only an inflow reserve may grow\)"):

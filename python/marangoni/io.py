@@ -60,6 +60,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import sys
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -447,6 +448,23 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
         good = [n for n in names if usable(n)]
         if not good:
             raise ValueError(f"{path}: no snapshot to continue from (none, or all tagged failed or incomplete)")
+        # A file that keeps checkpoints continues from the last snapshot whose checkpoint reads
+        # back whole: a SIGKILL inside an HDF5 write can leave an earlier group's index torn
+        # for a while (a checkpoint found missing, then there again once later links are
+        # written), and without its checkpoint the run would go on to round-off only.
+        cps = f.get("checkpoints")
+        checkpoint = None
+        if cps is not None and len(cps):
+            for n in reversed(good):
+                try:
+                    checkpoint = read_checkpoint(cps[n])
+                except (KeyError, OSError, RuntimeError, ValueError):
+                    continue
+                good = good[: good.index(n) + 1]
+                break
+            else:
+                sys.stderr.write(f"marangoni: {path}: no readable engine checkpoint with any good snapshot: "
+                                 "the run continues from the last one to round-off, not bit for bit\n")
         last = steps[good[-1]]
         step, time = int(last.attrs["step"]), float(last.attrs["time"])
         fields = {k: np.asarray(last[k]) for k in last}
@@ -457,8 +475,6 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
         if n_snap != n_particles and not (grows and n_snap > n_particles):
             raise ValueError(f"{path}: n_particles: the snapshot at step {step} has {n_snap}, this scene has "
                              f"{n_particles}" + (" (only an inflow reserve may grow)" if n_snap > n_particles else ""))
-        cps = f.get("checkpoints")
-        checkpoint = read_checkpoint(cps[good[-1]]) if cps is not None and good[-1] in cps else None
         point = ResumePoint(step, time, fields, len(dropped), run_state, droplets, checkpoint)
         if check is not None:
             check(point)
