@@ -15,7 +15,8 @@ Layout of one run file (DESIGN §6)::
                                 attrs: time, step, failed, run_state (JSON: the
                                 engine's buffer mass counters and outlet memory, for
                                 Simulation.resume)
-    /checkpoints/NNNNNN/        the engine's exact state at that snapshot, for a bit-for-bit
+    /checkpoints/NNNNNN/        (/meta attr checkpoints = True once the first is written)
+                                the engine's exact state at that snapshot, for a bit-for-bit
                                 Simulation.resume: fields/<name> (every particle field in
                                 the engine's memory order, float64, gzip), x_built (the
                                 Verlet list's build positions); attrs: time, step,
@@ -210,6 +211,7 @@ class RunWriter:
             del steps[name]
         if checkpoint is not None:
             _write_checkpoint(self._f.require_group("checkpoints"), name, checkpoint)
+            self._f["meta"].attrs["checkpoints"] = True  # resume: a file that must have them
         g = steps.create_group(name)
         g.attrs["time"] = float(time)
         g.attrs["step"] = int(step)
@@ -454,8 +456,8 @@ def prepare_resume(path: str | os.PathLike, *, config: Mapping[str, Any], dim: i
         # written), and without its checkpoint the run would go on to round-off only.
         cps = f.get("checkpoints")
         checkpoint = None
-        if cps is not None and len(cps):
-            for n in reversed(good):
+        if bool(meta.attrs.get("checkpoints", False)) or (cps is not None and len(cps)):
+            for n in reversed(good if cps is not None else []):
                 try:
                     checkpoint = read_checkpoint(cps[n])
                 except (KeyError, OSError, RuntimeError, ValueError):
