@@ -130,3 +130,17 @@ def test_bench_cases_pass_split():
         assert r["pass_calls"][k] == r["steps"], k
     assert r["skipped"] == ["shifting"]
     assert "microchannel-coalescence/1t" in bench.format_passes([r])
+
+
+def test_the_yardstick_ratio_is_read_from_its_f64_two_thread_line():
+    from marangoni import bench
+
+    out = ("  f32 thr=2 N=40000 | ms/step: total 30.8 | 1.30 Mparticle-steps/s | 107.9 M real-pair-evals/s\n"
+           "  f64 thr=1 N=40000 | ms/step: total 51.1 | 0.78 Mparticle-steps/s | 65.0 M\n"
+           "  f64 thr=2 N=40000 nb_real=20.8 | ms/step: sort 0.616 total 34.476 | 1.16 Mparticle-steps/s | 96.4 M\n")
+    assert bench.parse_yardstick(out) == 1.16
+    assert bench.parse_yardstick("no such line") is None
+    rows = bench.with_yardstick([{"particle_steps_per_s": 2.32e6}], 1.2, 1.0)
+    assert rows[0]["yardstick_ratio"] == pytest.approx(2.32 / 1.1)
+    assert bench.with_yardstick([{"particle_steps_per_s": 1e6}], None, None)[0]["yardstick_ratio"] is None
+    assert bench.main(["--yardstick", "/nonexistent/yardstick", "--steps", "1"]) == 2

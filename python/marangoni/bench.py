@@ -22,9 +22,12 @@ import json
 import math
 import os
 import platform
+import re
+import subprocess
 import sys
 import time
 import warnings
+from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -366,6 +369,18 @@ def run(cases: Sequence[str], particles: int, threads: Sequence[int], steps: int
     return rows
 
 
+def format_yardstick(rows: Sequence[dict[str, Any]]) -> str:
+    """One line per row: its ratio to the yardstick's f64 2-thread figure of the same window."""
+    if not rows:
+        return ""
+    b, a = rows[0]["yardstick_mps"]
+    fig = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
+    head = f"yardstick f64 thr=2: {fig(b)} M p-steps/s before, {fig(a)} after"
+    lines = [head] + [f"  {r['case']:<16} thr={r['threads']}: "
+                      + ("-" if r["yardstick_ratio"] is None else f"{r['yardstick_ratio']:.2f}x the yardstick") for r in rows]
+    return "\n".join(lines)
+
+
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
     """A fixed-width table of the rows, then the machine state."""
     head = ("case", "thr", "particles", "steps", "wall s", "ms/step", "M p-steps/s", "speedup", "nbrs ms", "rates ms", "intf ms", "energy ms", "integ ms", "other ms", "pairs/p", "others' load")
@@ -498,11 +513,53 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
                    help=f"comma-separated cases, 'all' ({', '.join(MAIN_CASES)}) or 'variants' (the pass-skipping scenes; known: {', '.join(CASES)})")
     p.add_argument("--passes", action="store_true",
                    help="print ms/step per engine pass and the passes each scene skips (with --case variants: the measured savings)")
+    p.add_argument("--yardstick", default=None,
+                   help="path of the built yardstick (../shared/yardstick), or 'auto' for $TMPDIR/yardstick/release/yardstick "
+                        "(its README's build place): run it before and after, in the same window, and print each row's ratio to it")
     return p
 
 
 def parser() -> argparse.ArgumentParser:
     return add_arguments(argparse.ArgumentParser(prog="marangoni bench", description="Time whole SPH steps per case and thread count."))
+
+
+# --------------------------------------------------------------------------------------
+# The yardstick (issue 23, item 2): a plain-Rust naive step, the same-window reference
+# --------------------------------------------------------------------------------------
+
+#: The yardstick's line to compare with (its README): f64 on 2 threads.
+YARDSTICK_LINE = re.compile(r"f64 thr=2 .*?\|\s*([0-9.]+) Mparticle-steps/s")
+
+
+def yardstick_path(given: str | None) -> Path | None:
+    """The yardstick binary: None without ``--yardstick``, its README's build place for ``auto``."""
+    if not given:
+        return None
+    if given == "auto":
+        return Path(os.environ.get("TMPDIR", "/tmp")) / "yardstick" / "release" / "yardstick"
+    return Path(given)
+
+
+def parse_yardstick(text: str) -> float | None:
+    """M particle-steps/s of the yardstick's ``f64 thr=2`` line (None if it is not there)."""
+    m = YARDSTICK_LINE.search(text)
+    return float(m.group(1)) if m else None
+
+
+def run_yardstick(path: Path, steps: int = 20) -> float | None:
+    out = subprocess.run([str(path), str(steps)], capture_output=True, text=True, timeout=600)
+    return parse_yardstick(out.stdout + out.stderr)
+
+
+def with_yardstick(rows: list[dict[str, Any]], before: float | None, after: float | None) -> list[dict[str, Any]]:
+    """Each row's ``yardstick_ratio`` (its particle-steps/s over the yardstick's, the mean of
+    the runs before and after it) and the two yardstick figures."""
+    runs = [y for y in (before, after) if y]
+    ref = sum(runs) / len(runs) if runs else None
+    for r in rows:
+        r["yardstick_mps"] = [before, after]
+        r["yardstick_ratio"] = None if ref is None else r["particle_steps_per_s"] / 1e6 / ref
+    return rows
 
 
 # --------------------------------------------------------------------------------------
@@ -659,11 +716,20 @@ def main(argv: Sequence[str] | argparse.Namespace | None = None) -> int:
         print(f"marangoni bench: unknown case {', '.join(unknown) or repr(args.case)}; known: {', '.join(CASES)}, all", file=sys.stderr)
         return 2
     log = (lambda s: print(s, file=sys.stderr, flush=True)) if not args.json else None
+    yard = yardstick_path(args.yardstick)
+    if yard is not None and not yard.is_file():
+        print(f"marangoni bench: --yardstick {yard}: no such file (build it as ../shared/yardstick/README.md says)", file=sys.stderr)
+        return 2
+    before = run_yardstick(yard) if yard is not None else None
     rows = run(names, args.particles, args.threads, args.steps, max(1, args.warmup), log, args.repeat)
+    if yard is not None:
+        rows = with_yardstick(rows, before, run_yardstick(yard))
     if args.json:
         print(json.dumps(rows, indent=2))
     else:
         print(format_table(rows))
+        if yard is not None:
+            print(format_yardstick(rows))
         if args.passes:
             print()
             print(format_passes(rows))
