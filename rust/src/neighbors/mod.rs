@@ -154,10 +154,31 @@ impl<const D: usize> Folder<D> {
             // Neighbour candidates are almost never more than L/2 apart, so the branch is
             // well predicted and the (libm) round is rarely reached.
             if self.periodic[k] && d[k].abs() > self.half[k] {
-                d[k] -= self.len[k] * (d[k] * self.inv[k]).round();
+                d[k] -= self.len[k] * round_inline(d[k] * self.inv[k]);
             }
         }
         d
+    }
+}
+
+/// `t.round()` (half away from zero) without the libm call that baseline x86-64 makes of it:
+/// a call in a pair loop forces every live SSE register to the stack around it, and the
+/// register allocator then keeps the loop's accumulators there for the whole loop (measured:
+/// the density sum went through memory on every pair). Exact: below 2^52 the truncation and
+/// the fraction are exact; at or above it (and for NaN and ±∞) `t` is returned as it is, as
+/// `round` does.
+#[inline(always)]
+fn round_inline(t: Real) -> Real {
+    if !(t.abs() < 4503599627370496.0) {
+        return t;
+    }
+    let whole = t as i64 as Real;
+    let frac = t - whole;
+    if frac.abs() >= 0.5 {
+        whole + 1.0f64.copysign(t)
+    } else {
+        // copysign keeps round(−0.4) = −0.0
+        whole.copysign(t)
     }
 }
 
