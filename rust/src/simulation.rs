@@ -12,7 +12,8 @@ use crate::neighbors::{CellList, NeighborList};
 use crate::particles::{Kind, Particles};
 use crate::physics::continuity::density_rate;
 use crate::physics::momentum::acceleration;
-use crate::physics::multiphase::{acceleration_hu_adams, number_density};
+use crate::physics::multiphase::{acceleration_hu_adams_in, number_density};
+use crate::physics::packed::Neighbour;
 use crate::physics::shifting::shift_displacements;
 use crate::physics::viscosity::viscous_transpose;
 use crate::physics::heat::update_properties;
@@ -278,6 +279,8 @@ pub struct Simulation<const D: usize> {
     scratch_kappa: (Vec<Real>, Vec<Real>),
     scratch_v: Vec<VecD<D>>,
     scratch_shift: Vec<(VecD<D>, Real)>,
+    /// The momentum pass's packed neighbour records.
+    scratch_nb: Vec<Neighbour<D>>,
     timings: Timings,
     has_buffers: bool,
     buffer_scratch: buffers::Scratch,
@@ -389,6 +392,7 @@ where
             scratch_kappa: (Vec::new(), Vec::new()),
             scratch_v: Vec::new(),
             scratch_shift: Vec::new(),
+            scratch_nb: Vec::new(),
             timings: Timings::default(),
             has_buffers,
             buffer_scratch: buffers::Scratch::default(),
@@ -1000,12 +1004,14 @@ where
         let mut a = std::mem::take(&mut self.p.a);
         let mut dtemp = std::mem::take(&mut self.p.dtemp);
         let terms = self.cfg.energy_terms;
+        let mut nb = std::mem::take(&mut self.scratch_nb);
         match (self.cfg.formulation, self.cfg.energy) {
             (Formulation::Paper, false) => acceleration::<K, D, false>(&self.ctx(), grad_h, &gauge, terms, &mut a, &mut dtemp),
             (Formulation::Paper, true) => acceleration::<K, D, true>(&self.ctx(), grad_h, &gauge, terms, &mut a, &mut dtemp),
-            (Formulation::HuAdams2006, false) => acceleration_hu_adams::<K, D, false>(&self.ctx(), &gauge, terms, &mut a, &mut dtemp),
-            (Formulation::HuAdams2006, true) => acceleration_hu_adams::<K, D, true>(&self.ctx(), &gauge, terms, &mut a, &mut dtemp),
+            (Formulation::HuAdams2006, false) => acceleration_hu_adams_in::<K, D, false>(&self.ctx(), &gauge, terms, &mut nb, &mut a, &mut dtemp),
+            (Formulation::HuAdams2006, true) => acceleration_hu_adams_in::<K, D, true>(&self.ctx(), &gauge, terms, &mut nb, &mut a, &mut dtemp),
         }
+        self.scratch_nb = nb;
         self.p.dtemp = dtemp;
         if self.cfg.viscous_transpose {
             viscous_transpose::<K, D>(&self.ctx(), &mut a);

@@ -72,14 +72,20 @@ impl HeatRow {
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn add<const D: usize>(&mut self, p: &Particles<D>, terms: EnergyTerms, j: usize, vol_j: Real, vij: &VecD<D>, grad: &VecD<D>, r_dot_grad: Real, r2: Real) {
-        let is_wall = p.kind[j] == Kind::Wall;
-        let kj = if is_wall { self.k } else { p.conductivity[j] };
-        self.cond += conduction_cleary_monaghan1999(vol_j, self.k, kj, self.t - p.temperature[j], r_dot_grad, r2, self.h);
+        self.add_state(terms, p.kind[j] == Kind::Wall, p.conductivity[j], p.temperature[j], p.mu[j], vol_j, vij, grad, r_dot_grad, r2);
+    }
+
+    /// [`Self::add`] with the neighbour's state given: whether it is a wall, its k, T and μ.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_state<const D: usize>(&mut self, terms: EnergyTerms, is_wall: bool, k_j: Real, t_j: Real, mu_j: Real, vol_j: Real, vij: &VecD<D>, grad: &VecD<D>, r_dot_grad: Real, r2: Real) {
+        let kj = if is_wall { self.k } else { k_j };
+        self.cond += conduction_cleary_monaghan1999(vol_j, self.k, kj, self.t - t_j, r_dot_grad, r2, self.h);
         if terms.pressure_work {
             self.div_v -= vol_j * vij.dot(grad);
         }
         if terms.viscous_dissipation && !is_wall {
-            self.phi -= 0.5 * vol_j * (self.mu + p.mu[j]) * r_dot_grad / (r2 + 0.01 * self.h * self.h) * vij.norm_squared();
+            self.phi -= 0.5 * vol_j * (self.mu + mu_j) * r_dot_grad / (r2 + 0.01 * self.h * self.h) * vij.norm_squared();
         }
     }
 

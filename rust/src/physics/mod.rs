@@ -14,6 +14,7 @@ pub mod continuity;
 pub mod heat;
 pub mod momentum;
 pub mod multiphase;
+pub mod packed;
 pub mod shifting;
 pub mod surface_tension;
 pub mod viscosity;
@@ -72,3 +73,4 @@ pub fn pair_harmonic_mean(a: Real, b: Real) -> Real {
 
 /// Minimum rows per rayon task: rayon costs ~10–20 µs per region, so tasks must be fat.
 pub const MIN_ROWS: usize = 512;
+

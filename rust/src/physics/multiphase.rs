@@ -2,7 +2,9 @@
 use super::surface_tension::{gauge_of, neighbour_gauge};
 use super::heat::HeatRow;
 use super::viscosity::artificial_viscosity_monaghan1992;
+use super::packed::{pack_neighbours, Neighbour};
 use super::{pair_harmonic_mean, Ctx, ForceSwitches, MIN_ROWS};
+use crate::neighbors::Folder;
 use crate::config::EnergyTerms;
 use crate::dim::{Dim, DimOps};
 use crate::kernel::{Kernel, KernelAt};
@@ -51,7 +53,19 @@ pub fn acceleration_hu_adams<K: Kernel<D>, const D: usize, const E: bool>(ctx: &
 where
     Dim<D>: DimOps,
 {
+    acceleration_hu_adams_in::<K, D, E>(ctx, gauge, terms, &mut Vec::new(), a, dtemp);
+}
+
+/// [`acceleration_hu_adams`] with the neighbour records packed into `scratch` (reused by the
+/// time loop, [`pack_neighbours`]).
+pub fn acceleration_hu_adams_in<K: Kernel<D>, const D: usize, const E: bool>(ctx: &Ctx<D>, gauge: &[Real], terms: EnergyTerms, scratch: &mut Vec<Neighbour<D>>, a: &mut [VecD<D>], dtemp: &mut [Real])
+where
+    Dim<D>: DimOps,
+{
     let p = ctx.p;
+    pack_neighbours(p, scratch);
+    let nb: &[Neighbour<D>] = scratch;
+    let fold = Folder::new(ctx.domain);
     let ForceSwitches { av, use_av, no_slip, gravity: g } = ForceSwitches::of(ctx.cfg);
     a.par_iter_mut().zip(dtemp.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (ai, dti))| {
         // Inlet particles get theirs too (never applied): the first kick after one joins
@@ -76,7 +90,8 @@ where
         let mut acc = VecD::<D>::zeros();
         for &j in ctx.nbrs.neighbors(i) {
             let j = j as usize;
-            let rij = ctx.domain.min_image(xi - p.x[j]);
+            let o = &nb[j];
+            let rij = fold.fold(xi - o.x);
             let r2 = rij.norm_squared();
             // Skip the Verlet skin (and coincident particles).
             if r2 >= support2 || r2 == 0.0 {
@@ -86,19 +101,20 @@ where
             let dwdr = kh.dw_dr(r);
             let dwdr_r = dwdr / r;
             let gw = rij * dwdr_r;
-            let rhoj = p.rho[j];
-            let vol_j = p.mass[j] / rhoj;
+            let rhoj = o.rho;
+            let vol_j = o.vol;
+            let is_wall = o.kind == Kind::Wall;
             if E {
-                heat.add(p, terms, j, vol_j, &(vi - p.v[j]), &gw, r * dwdr, r2);
+                heat.add_state(terms, is_wall, o.k, o.t, o.mu, vol_j, &(vi - o.v), &gw, r * dwdr, r2);
             }
             let w2 = vol_i * vol_i + vol_j * vol_j;
-            let pj = p.p[j] - neighbour_gauge(gauge, gi, p.kind[j], p.phase[j]);
+            let pj = o.p - neighbour_gauge(gauge, gi, o.kind, o.phase);
             let p_ij = (rhoj * pi + rhoi * pj) / (rhoi + rhoj);
             acc -= gw * (w2 * p_ij * inv_mi);
-            let (vj, eta) = if p.kind[j] == Kind::Wall {
+            let (vj, eta) = if is_wall {
                 (if no_slip { Some(p.v_ghost[j]) } else { None }, mui)
             } else {
-                (Some(p.v[j]), pair_harmonic_mean(mui, p.mu[j]))
+                (Some(o.v), pair_harmonic_mean(mui, o.mu))
             };
             if let Some(vj) = vj {
                 if eta > 0.0 {
@@ -106,8 +122,8 @@ where
                 }
             }
             if use_av {
-                let vij = vi - p.v[j];
-                let cj = ctx.eos[p.phase[j] as usize].sound_speed(rhoj);
+                let vij = vi - o.v;
+                let cj = ctx.eos[o.phase as usize].sound_speed(rhoj);
                 let pi_ij = artificial_viscosity_monaghan1992(av.alpha, av.beta, vij.dot(&rij), r2, hi, 0.5 * (ci + cj), 0.5 * (rhoi + rhoj));
                 acc -= gw * (p.mass[j] * pi_ij);
             }
