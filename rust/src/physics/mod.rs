@@ -15,6 +15,7 @@ pub mod heat;
 pub mod momentum;
 pub mod multiphase;
 pub mod packed;
+pub(crate) mod pairs;
 pub mod shifting;
 pub mod surface_tension;
 pub mod viscosity;
@@ -74,3 +75,16 @@ pub fn pair_harmonic_mean(a: Real, b: Real) -> Real {
 /// Minimum rows per rayon task: rayon costs ~10–20 µs per region, so tasks must be fat.
 pub const MIN_ROWS: usize = 512;
 
+/// Whether `pred(j)` holds for every neighbour: the bulk tests of the interface passes, which
+/// scan every row. Eight at a time without a branch each (the early exit per element cost more
+/// than the test), stopping after the first block that fails.
+#[inline(always)]
+pub(crate) fn all_neighbours(nbrs: &[u32], pred: impl Fn(usize) -> bool) -> bool {
+    let mut blocks = nbrs.chunks_exact(8);
+    for b in &mut blocks {
+        if !b.iter().fold(true, |ok, &j| ok & pred(j as usize)) {
+            return false;
+        }
+    }
+    blocks.remainder().iter().fold(true, |ok, &j| ok & pred(j as usize))
+}

@@ -3,6 +3,7 @@ use super::surface_tension::{gauge_of, neighbour_gauge};
 use super::heat::HeatRow;
 use super::viscosity::artificial_viscosity_monaghan1992;
 use super::packed::{pack_neighbours, Neighbour};
+use super::pairs::{for_each_batch, PairBatch};
 use super::{pair_harmonic_mean, Ctx, ForceSwitches, MIN_ROWS};
 use crate::neighbors::Folder;
 use crate::config::EnergyTerms;
@@ -21,7 +22,8 @@ where
     Dim<D>: DimOps,
 {
     let p = ctx.p;
-    rho.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ri)| {
+    let fold = Folder::new(ctx.domain);
+    rho.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each_init(PairBatch::new, |batch, (i, ri)| {
         if p.kind[i] != Kind::Fluid {
             return;
         }
@@ -29,13 +31,12 @@ where
         let kh = KernelAt::<K, D>::new(hi);
         let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         let mut s = kh.w(0.0);
-        for &j in ctx.nbrs.neighbors(i) {
-            let r2 = ctx.domain.min_image(xi - p.x[j as usize]).norm_squared();
-            // The Verlet skin's candidates would add W = 0.
-            if r2 < support2 {
-                s += kh.w(r2.sqrt());
+        // The Verlet skin's candidates would add W = 0.
+        for_each_batch(batch, &fold, |j| p.x[j], xi, ctx.nbrs.neighbors(i), |r2| r2 < support2, |b| {
+            for k in 0..b.len {
+                s += kh.w(b.r[k]);
             }
-        }
+        });
         *ri = p.mass[i] * s;
     });
 }
@@ -67,7 +68,7 @@ where
     let nb: &[Neighbour<D>] = scratch;
     let fold = Folder::new(ctx.domain);
     let ForceSwitches { av, use_av, no_slip, gravity: g } = ForceSwitches::of(ctx.cfg);
-    a.par_iter_mut().zip(dtemp.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (ai, dti))| {
+    a.par_iter_mut().zip(dtemp.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each_init(PairBatch::new, |batch, (i, (ai, dti))| {
         // Inlet particles get theirs too (never applied): the first kick after one joins
         // the fluid then uses a real acceleration.
         if p.kind[i] != Kind::Fluid && p.kind[i] != Kind::Inlet {
@@ -88,46 +89,47 @@ where
         let mui = p.mu[i];
         let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
         let mut acc = VecD::<D>::zeros();
-        for &j in ctx.nbrs.neighbors(i) {
-            let j = j as usize;
-            let o = &nb[j];
-            let rij = fold.fold(xi - o.x);
-            let r2 = rij.norm_squared();
-            // Skip the Verlet skin (and coincident particles).
-            if r2 >= support2 || r2 == 0.0 {
-                continue;
+        // Skip the Verlet skin (and coincident particles).
+        for_each_batch(batch, &fold, |j| nb[j].x, xi, ctx.nbrs.neighbors(i), |r2| (r2 < support2) & (r2 != 0.0), |b| {
+            // The kernel and its division of every kept pair first (independent), then the sums.
+            let [dwdr, dwdr_r] = &mut b.s;
+            for k in 0..b.len {
+                dwdr[k] = kh.dw_dr(b.r[k]);
+                dwdr_r[k] = dwdr[k] / b.r[k];
             }
-            let r = r2.sqrt();
-            let dwdr = kh.dw_dr(r);
-            let dwdr_r = dwdr / r;
-            let gw = rij * dwdr_r;
-            let rhoj = o.rho;
-            let vol_j = o.vol;
-            let is_wall = o.kind == Kind::Wall;
-            if E {
-                heat.add_state(terms, is_wall, o.k, o.t, o.mu, vol_j, &(vi - o.v), &gw, r * dwdr, r2);
-            }
-            let w2 = vol_i * vol_i + vol_j * vol_j;
-            let pj = o.p - neighbour_gauge(gauge, gi, o.kind, o.phase);
-            let p_ij = (rhoj * pi + rhoi * pj) / (rhoi + rhoj);
-            acc -= gw * (w2 * p_ij * inv_mi);
-            let (vj, eta) = if is_wall {
-                (if no_slip { Some(p.v_ghost[j]) } else { None }, mui)
-            } else {
-                (Some(o.v), pair_harmonic_mean(mui, o.mu))
-            };
-            if let Some(vj) = vj {
-                if eta > 0.0 {
-                    acc += (vi - vj) * (w2 * eta * dwdr_r * inv_mi);
+            for k in 0..b.len {
+                let j = b.j[k] as usize;
+                let o = &nb[j];
+                let (rij, r2, r, dwdr_r) = (b.rij[k], b.r2[k], b.r[k], b.s[1][k]);
+                let gw = rij * dwdr_r;
+                let rhoj = o.rho;
+                let vol_j = o.vol;
+                let is_wall = o.kind == Kind::Wall;
+                if E {
+                    heat.add_state(terms, is_wall, o.k, o.t, o.mu, vol_j, &(vi - o.v), &gw, r * b.s[0][k], r2);
+                }
+                let w2 = vol_i * vol_i + vol_j * vol_j;
+                let pj = o.p - neighbour_gauge(gauge, gi, o.kind, o.phase);
+                let p_ij = (rhoj * pi + rhoi * pj) / (rhoi + rhoj);
+                acc -= gw * (w2 * p_ij * inv_mi);
+                let (vj, eta) = if is_wall {
+                    (if no_slip { Some(p.v_ghost[j]) } else { None }, mui)
+                } else {
+                    (Some(o.v), pair_harmonic_mean(mui, o.mu))
+                };
+                if let Some(vj) = vj {
+                    if eta > 0.0 {
+                        acc += (vi - vj) * (w2 * eta * dwdr_r * inv_mi);
+                    }
+                }
+                if use_av {
+                    let vij = vi - o.v;
+                    let cj = ctx.eos[o.phase as usize].sound_speed(rhoj);
+                    let pi_ij = artificial_viscosity_monaghan1992(av.alpha, av.beta, vij.dot(&rij), r2, hi, 0.5 * (ci + cj), 0.5 * (rhoi + rhoj));
+                    acc -= gw * (p.mass[j] * pi_ij);
                 }
             }
-            if use_av {
-                let vij = vi - o.v;
-                let cj = ctx.eos[o.phase as usize].sound_speed(rhoj);
-                let pi_ij = artificial_viscosity_monaghan1992(av.alpha, av.beta, vij.dot(&rij), r2, hi, 0.5 * (ci + cj), 0.5 * (rhoi + rhoj));
-                acc -= gw * (p.mass[j] * pi_ij);
-            }
-        }
+        });
         *ai = acc + g;
         if E {
             *dti = if p.kind[i] == Kind::Fluid { heat.rate(ctx, terms, i) } else { 0.0 };
