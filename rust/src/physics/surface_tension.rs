@@ -6,7 +6,7 @@
 //!
 //! Convention: c = 1 on the second fluid of the interface, so n points into it and κ > 0 when
 //! that fluid is a drop; F then points into the drop, which raises its pressure by σκ.
-use super::{Ctx, MIN_ROWS};
+use super::{all_neighbours, Ctx, MIN_ROWS};
 use crate::config::Interface;
 use crate::dim::{Dim, DimOps};
 use crate::kernel::Kernel;
@@ -53,7 +53,7 @@ where
     colour.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ci)| {
         // A fluid particle whose fluid neighbours all share its colour has c̄ = c exactly
         // (Σ c w / Σ w with one c): the bulk skips the kernel sums.
-        if p.kind[i] == Kind::Fluid && ctx.nbrs.neighbors(i).iter().all(|&j| p.kind[j as usize] != Kind::Fluid || c(j as usize) == c(i)) {
+        if p.kind[i] == Kind::Fluid && all_neighbours(ctx.nbrs.neighbors(i), |j| (p.kind[j] != Kind::Fluid) | (c(j) == c(i))) {
             *ci = c(i);
             return;
         }
@@ -176,7 +176,7 @@ where
     // wall learn that a wall was left out only from the sweep itself: the few that are redo
     // it with the correction.
     let row = |i: usize, with_t: bool| -> (VecD<D>, VecD<D>) {
-        if ctx.nbrs.neighbors(i).iter().all(|&j| colour[j as usize] == colour[i]) {
+        if all_neighbours(ctx.nbrs.neighbors(i), |j| colour[j] == colour[i]) {
             return (VecD::<D>::zeros(), VecD::<D>::zeros());
         }
         let first_with_t = with_t && !one_sided_at_wetting_walls;
