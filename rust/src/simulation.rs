@@ -11,7 +11,7 @@ use crate::kernel::{CubicSpline, Kernel, WendlandC2};
 use crate::neighbors::{CellList, NeighborList};
 use crate::particles::{Kind, Particles};
 use crate::physics::continuity::density_rate;
-use crate::physics::momentum::acceleration;
+use crate::physics::momentum::acceleration_in;
 use crate::physics::multiphase::{acceleration_hu_adams_in, number_density};
 use crate::physics::packed::Neighbour;
 use crate::physics::shifting::shift_displacements;
@@ -1006,8 +1006,8 @@ where
         let terms = self.cfg.energy_terms;
         let mut nb = std::mem::take(&mut self.scratch_nb);
         match (self.cfg.formulation, self.cfg.energy) {
-            (Formulation::Paper, false) => acceleration::<K, D, false>(&self.ctx(), grad_h, &gauge, terms, &mut a, &mut dtemp),
-            (Formulation::Paper, true) => acceleration::<K, D, true>(&self.ctx(), grad_h, &gauge, terms, &mut a, &mut dtemp),
+            (Formulation::Paper, false) => acceleration_in::<K, D, false>(&self.ctx(), grad_h, &gauge, terms, &mut nb, &mut a, &mut dtemp),
+            (Formulation::Paper, true) => acceleration_in::<K, D, true>(&self.ctx(), grad_h, &gauge, terms, &mut nb, &mut a, &mut dtemp),
             (Formulation::HuAdams2006, false) => acceleration_hu_adams_in::<K, D, false>(&self.ctx(), &gauge, terms, &mut nb, &mut a, &mut dtemp),
             (Formulation::HuAdams2006, true) => acceleration_hu_adams_in::<K, D, true>(&self.ctx(), &gauge, terms, &mut nb, &mut a, &mut dtemp),
         }

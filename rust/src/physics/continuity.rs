@@ -1,5 +1,7 @@
 //! Continuity equation and the grad-h correction (paper eqs 5, 7, 8).
+use super::pairs::{for_each_batch, PairBatch};
 use super::{Ctx, MIN_ROWS};
+use crate::neighbors::Folder;
 use crate::dim::{Dim, DimOps};
 use crate::kernel::{Kernel, KernelAt};
 use crate::particles::Kind;
@@ -43,7 +45,8 @@ where
     let p = ctx.p;
     let delta = ctx.cfg.density_diffusion;
     let g = ctx.cfg.gravity;
-    f.par_iter_mut().zip(drho.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (fi, di))| {
+    let fold = Folder::new(ctx.domain);
+    f.par_iter_mut().zip(drho.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each_init(PairBatch::new, |batch, (i, (fi, di))| {
         if p.kind[i] != Kind::Fluid {
             *fi = 1.0;
             *di = 0.0;
@@ -58,25 +61,29 @@ where
         let mut s_dh = p.mass[i] * K::dw_dh(0.0, hi);
         let mut dr = 0.0;
         let mut diff = 0.0;
-        for &j in ctx.nbrs.neighbors(i) {
-            let j = j as usize;
-            let rij = ctx.domain.min_image(xi - p.x[j]);
-            let r2 = rij.norm_squared();
-            // The list carries a Verlet skin: skip candidates beyond this kernel's support.
-            if r2 >= support2 {
-                continue;
+        // The list carries a Verlet skin: skip candidates beyond this kernel's support
+        // (negated as the old skip was, so a NaN distance still reaches the sums).
+        for_each_batch(batch, &fold, |j| p.x[j], xi, ctx.nbrs.neighbors(i), |_, r2| !(r2 >= support2), |b| {
+            // kh.grad's division of every kept pair first (independent), then the sums.
+            let [dwdr_r, ..] = &mut b.s;
+            for k in 0..b.len {
+                dwdr_r[k] = kh.dw_dr(b.r[k]) / b.r[k];
             }
-            let r = r2.sqrt();
-            let gw = kh.grad(&rij, r);
-            dr += continuity_pair(p.mass[j], &(vi - p.v[j]), &gw);
-            if grad_h {
-                s_dh += p.mass[j] * K::dw_dh(r, hi);
+            let b = &*b;
+            for k in 0..b.len {
+                let j = b.j[k] as usize;
+                let (rij, r2, r) = (b.rij[k], b.r2[k], b.r[k]);
+                let gw = if r > 0.0 { rij * b.s[0][k] } else { VecD::<D>::zeros() };
+                dr += continuity_pair(p.mass[j], &(vi - p.v[j]), &gw);
+                if grad_h {
+                    s_dh += p.mass[j] * K::dw_dh(r, hi);
+                }
+                if delta > 0.0 && p.kind[j] == Kind::Fluid && p.phase[j] == phase {
+                    let hydro = -hydro_scale * g.dot(&rij);
+                    diff += density_diffusion_fourtakas2019(delta_h_c0, rhoi, p.rho[j], hydro, p.mass[j], &rij, r2, hi, &gw);
+                }
             }
-            if delta > 0.0 && p.kind[j] == Kind::Fluid && p.phase[j] == phase {
-                let hydro = -hydro_scale * g.dot(&rij);
-                diff += density_diffusion_fourtakas2019(delta_h_c0, rhoi, p.rho[j], hydro, p.mass[j], &rij, r2, hi, &gw);
-            }
-        }
+        });
         if grad_h {
             let omega = 1.0 + hi / (D as Real * p.rho[i]) * s_dh;
             // Ω → 0 only in pathological clumps; keep the correction bounded there.

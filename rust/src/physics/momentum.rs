@@ -1,7 +1,10 @@
 //! The fused momentum pass (paper eq 6): pressure, artificial and laminar viscosity, body force.
 use super::heat::HeatRow;
 use super::viscosity::{artificial_viscosity_monaghan1992, viscosity_morris1997};
+use super::packed::{pack_neighbours, Neighbour};
+use super::pairs::{for_each_batch, PairBatch};
 use super::{Ctx, ForceSwitches, MIN_ROWS};
+use crate::neighbors::Folder;
 use crate::config::EnergyTerms;
 use crate::dim::{Dim, DimOps};
 use crate::kernel::{Kernel, KernelAt};
@@ -26,9 +29,22 @@ pub fn acceleration<K: Kernel<D>, const D: usize, const E: bool>(ctx: &Ctx<D>, g
 where
     Dim<D>: DimOps,
 {
+    acceleration_in::<K, D, E>(ctx, grad_h, gauge, terms, &mut Vec::new(), a, dtemp);
+}
+
+/// [`acceleration`] with the neighbour records packed into `scratch` (reused by the time
+/// loop, [`pack_neighbours`]) and the pairs taken in batches ([`for_each_batch`]).
+#[allow(clippy::too_many_arguments)]
+pub fn acceleration_in<K: Kernel<D>, const D: usize, const E: bool>(ctx: &Ctx<D>, grad_h: bool, gauge: &[Real], terms: EnergyTerms, scratch: &mut Vec<Neighbour<D>>, a: &mut [VecD<D>], dtemp: &mut [Real])
+where
+    Dim<D>: DimOps,
+{
     let p = ctx.p;
+    pack_neighbours(p, gauge, scratch);
+    let nb: &[Neighbour<D>] = scratch;
+    let fold = Folder::new(ctx.domain);
     let ForceSwitches { av, use_av, no_slip, gravity: g } = ForceSwitches::of(ctx.cfg);
-    a.par_iter_mut().zip(dtemp.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (ai, dti))| {
+    a.par_iter_mut().zip(dtemp.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each_init(PairBatch::new, |batch, (i, (ai, dti))| {
         // Inlet particles get theirs too (never applied): the first kick after one joins
         // the fluid then uses a real acceleration.
         if p.kind[i] != Kind::Fluid && p.kind[i] != Kind::Inlet {
@@ -46,49 +62,59 @@ where
         let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
         let kh = KernelAt::<K, D>::new(hi);
         let mut acc = VecD::<D>::zeros();
-        for &j in ctx.nbrs.neighbors(i) {
-            let j = j as usize;
-            let rij = ctx.domain.min_image(xi - p.x[j]);
-            let r2 = rij.norm_squared();
-            let hj = p.h[j];
-            // The list carries a Verlet skin: skip candidates beyond both supports.
-            let reach = K::SUPPORT * hi.max(hj);
-            if r2 >= reach * reach {
-                continue;
+        // The list carries a Verlet skin: skip candidates beyond both supports.
+        for_each_batch(batch, &fold, |j| nb[j].x, xi, ctx.nbrs.neighbors(i), |j, r2| {
+            let reach = K::SUPPORT * hi.max(nb[j].h);
+            // Negated as the old skip was, so a NaN distance still reaches the sums.
+            !(r2 >= reach * reach)
+        }, |b| {
+            // The kernel and its division of every kept pair first (independent), then the sums.
+            let [dwdr_r, ..] = &mut b.s;
+            for k in 0..b.len {
+                dwdr_r[k] = kh.dw_dr(b.r[k]) / b.r[k];
             }
-            let r = r2.sqrt();
-            let gwi = kh.grad(&rij, r);
-            let (gwj, gw, hbar) = if grad_h {
-                let gwj = K::grad(&rij, r, hj);
-                (gwj, (gwi + gwj) * 0.5, 0.5 * (hi + hj))
-            } else {
-                (gwi, gwi, hi)
-            };
-            let mj = p.mass[j];
-            let rhoj = p.rho[j];
-            let vij = vi - p.v[j];
-            if E {
-                heat.add(p, terms, j, mj / rhoj, &vij, &gwi, rij.dot(&gwi), r2);
-            }
-            let prj = p.f_gradh[j] * (p.p[j] - neighbour_gauge(gauge, gi, p.kind[j], p.phase[j])) / (rhoj * rhoj);
-            acc -= (gwi * pri + gwj * prj) * mj;
-            if use_av {
-                let cj = ctx.eos[p.phase[j] as usize].sound_speed(rhoj);
-                let pi_ij = artificial_viscosity_monaghan1992(av.alpha, av.beta, vij.dot(&rij), r2, hbar, 0.5 * (ci + cj), 0.5 * (rhoi + rhoj));
-                acc -= gw * (mj * pi_ij);
-            }
-            if p.kind[j] == Kind::Wall {
-                if no_slip && mui > 0.0 {
-                    let vij_ghost = vi - p.v_ghost[j];
-                    acc += viscosity_morris1997(mj, 2.0 * mui, rhoi, rhoj, &rij, r2, hbar, &gw, &vij_ghost);
+            let b = &*b;
+            for k in 0..b.len {
+                let j = b.j[k] as usize;
+                let o = &nb[j];
+                let (rij, r2, r) = (b.rij[k], b.r2[k], b.r[k]);
+                let hj = o.h;
+                // kh.grad(&rij, r), its division taken above
+                let gwi = if r > 0.0 { rij * b.s[0][k] } else { VecD::<D>::zeros() };
+                let (gwj, gw, hbar) = if grad_h {
+                    let gwj = K::grad(&rij, r, hj);
+                    (gwj, (gwi + gwj) * 0.5, 0.5 * (hi + hj))
+                } else {
+                    (gwi, gwi, hi)
+                };
+                let mj = o.mass;
+                let rhoj = o.rho;
+                let vij = vi - o.v;
+                let is_wall = o.kind == Kind::Wall;
+                if E {
+                    heat.add_state(terms, is_wall, o.k, o.t, o.mu, o.vol, &vij, &gwi, rij.dot(&gwi), r2);
                 }
-            } else {
-                let mu_sum = mui + p.mu[j];
-                if mu_sum > 0.0 {
-                    acc += viscosity_morris1997(mj, mu_sum, rhoi, rhoj, &rij, r2, hbar, &gw, &vij);
+                // A wall's pressure takes the row's gauge ([`neighbour_gauge`]).
+                let prj = if is_wall { p.f_gradh[j] * (p.p[j] - neighbour_gauge(gauge, gi, Kind::Wall, o.phase)) / (rhoj * rhoj) } else { o.pr };
+                acc -= (gwi * pri + gwj * prj) * mj;
+                if use_av {
+                    let cj = ctx.eos[o.phase as usize].sound_speed(rhoj);
+                    let pi_ij = artificial_viscosity_monaghan1992(av.alpha, av.beta, vij.dot(&rij), r2, hbar, 0.5 * (ci + cj), 0.5 * (rhoi + rhoj));
+                    acc -= gw * (mj * pi_ij);
+                }
+                if is_wall {
+                    if no_slip && mui > 0.0 {
+                        let vij_ghost = vi - p.v_ghost[j];
+                        acc += viscosity_morris1997(mj, 2.0 * mui, rhoi, rhoj, &rij, r2, hbar, &gw, &vij_ghost);
+                    }
+                } else {
+                    let mu_sum = mui + o.mu;
+                    if mu_sum > 0.0 {
+                        acc += viscosity_morris1997(mj, mu_sum, rhoi, rhoj, &rij, r2, hbar, &gw, &vij);
+                    }
                 }
             }
-        }
+        });
         *ai = acc + g;
         if E {
             *dti = if p.kind[i] == Kind::Fluid { heat.rate(ctx, terms, i) } else { 0.0 };

@@ -32,7 +32,7 @@ where
         let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         let mut s = kh.w(0.0);
         // The Verlet skin's candidates would add W = 0.
-        for_each_batch(batch, &fold, |j| p.x[j], xi, ctx.nbrs.neighbors(i), |r2| r2 < support2, |b| {
+        for_each_batch(batch, &fold, |j| p.x[j], xi, ctx.nbrs.neighbors(i), |_, r2| r2 < support2, |b| {
             for k in 0..b.len {
                 s += kh.w(b.r[k]);
             }
@@ -64,7 +64,7 @@ where
     Dim<D>: DimOps,
 {
     let p = ctx.p;
-    pack_neighbours(p, scratch);
+    pack_neighbours(p, gauge, scratch);
     let nb: &[Neighbour<D>] = scratch;
     let fold = Folder::new(ctx.domain);
     let ForceSwitches { av, use_av, no_slip, gravity: g } = ForceSwitches::of(ctx.cfg);
@@ -90,7 +90,7 @@ where
         let ci = if use_av { ctx.eos[p.phase[i] as usize].sound_speed(rhoi) } else { 0.0 };
         let mut acc = VecD::<D>::zeros();
         // Skip the Verlet skin (and coincident particles).
-        for_each_batch(batch, &fold, |j| nb[j].x, xi, ctx.nbrs.neighbors(i), |r2| (r2 < support2) & (r2 != 0.0), |b| {
+        for_each_batch(batch, &fold, |j| nb[j].x, xi, ctx.nbrs.neighbors(i), |_, r2| !((r2 >= support2) | (r2 == 0.0)), |b| {
             // The kernel and its division of every kept pair first (independent), then the sums.
             let [dwdr, dwdr_r] = &mut b.s;
             for k in 0..b.len {

@@ -32,7 +32,7 @@ impl<const D: usize> PairBatch<D> {
 /// Call `f` on the batches of `nbrs` (neighbours of the particle at `xi`; `x(j)` is j's
 /// position) whose candidates pass `keep(r2)`, in list order.
 #[inline(always)]
-pub(crate) fn for_each_batch<const D: usize>(b: &mut PairBatch<D>, fold: &Folder<D>, x: impl Fn(usize) -> VecD<D>, xi: VecD<D>, nbrs: &[u32], keep: impl Fn(Real) -> bool, mut f: impl FnMut(&mut PairBatch<D>)) {
+pub(crate) fn for_each_batch<const D: usize>(b: &mut PairBatch<D>, fold: &Folder<D>, x: impl Fn(usize) -> VecD<D>, xi: VecD<D>, nbrs: &[u32], keep: impl Fn(usize, Real) -> bool, mut f: impl FnMut(&mut PairBatch<D>)) {
     for chunk in nbrs.chunks(BATCH) {
         // Branch-free append: every candidate is written, the end advances over kept ones.
         let mut m = 0;
@@ -42,7 +42,7 @@ pub(crate) fn for_each_batch<const D: usize>(b: &mut PairBatch<D>, fold: &Folder
             b.j[m] = j;
             b.rij[m] = rij;
             b.r2[m] = r2;
-            m += usize::from(keep(r2));
+            m += usize::from(keep(j as usize, r2));
         }
         for k in 0..m {
             b.r[k] = b.r2[k].sqrt();
