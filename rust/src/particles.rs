@@ -4,6 +4,7 @@
 //! and field listing cannot drift apart.
 use crate::error::{Result, SphError};
 use crate::{Real, VecD};
+use rayon::prelude::*;
 
 /// What a particle is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -144,8 +145,12 @@ fn from_reals<T: AsReals>(name: &str, values: &[Real], n: usize) -> Result<Vec<T
         .collect()
 }
 
-fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-    let sorted: Vec<T> = order.iter().map(|&k| v[k as usize]).collect();
+/// new[k] = old[order[k]], in parallel: the re-sort gathers every field, and serially it was
+/// the largest serial part of a neighbour rebuild on two threads.
+fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32]) {
+    let src: &[T] = v;
+    let mut sorted = Vec::with_capacity(order.len());
+    order.par_iter().with_min_len(8192).map(|&k| src[k as usize]).collect_into_vec(&mut sorted);
     *v = sorted;
 }
 
