@@ -30,7 +30,7 @@ use crate::dim::{Dim, DimOps};
 use crate::eos::Tait;
 use crate::kernel::Kernel;
 use crate::particles::{Kind, Particles};
-use crate::physics::{Ctx, MIN_ROWS};
+use crate::physics::{ordered_sum, Ctx, MIN_ROWS};
 use crate::Real;
 use rayon::prelude::*;
 use std::collections::VecDeque;
@@ -186,18 +186,19 @@ where
     Dim<D>: DimOps,
 {
     let p = ctx.p;
-    (0..p.len())
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|i| {
+    ordered_sum(
+        p.len(),
+        (0.0, 0.0, 0.0),
+        |i| {
             let s = xi(b, &p.x[i]);
             if p.kind[i] != Kind::Fluid || s >= 0.0 || s <= -K::SUPPORT * p.h[i] {
                 return (0.0, 0.0, 0.0);
             }
             let w = K::w(-s, p.h[i]);
             (w, w * b.direction * p.v[i][b.axis], w * s)
-        })
-        .reduce(|| (0.0, 0.0, 0.0), |a, c| (a.0 + c.0, a.1 + c.1, a.2 + c.2))
+        },
+        |a, c| (a.0 + c.0, a.1 + c.1, a.2 + c.2),
+    )
 }
 
 /// Length of fluid the outlet's waves cross: inlet plane to outlet plane, or without an inlet

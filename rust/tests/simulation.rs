@@ -1,5 +1,5 @@
 //! Whole-step checks: conservation, thread determinism, loud failures.
-use marangoni::config::{Config, FluidProps, SmoothingMode};
+use marangoni::config::{Config, FluidProps, Interface, SmoothingMode};
 use marangoni::neighbors::Domain;
 use marangoni::particles::{Kind, Particles};
 use marangoni::{Simulation, SphError, VecD};
@@ -69,6 +69,38 @@ fn results_are_identical_for_one_and_two_threads() {
     assert_eq!(xa, xb, "positions differ between 1 and 2 threads");
     assert_eq!(va, vb, "velocities differ between 1 and 2 threads");
     assert_eq!(a.time(), b.time());
+}
+
+/// The closed-interface balance and the Laplace gauge sum over every band particle: those
+/// sums must not depend on how the threads split the range (a rayon `reduce` did, so the
+/// drop's bits differed between runs and thread counts).
+#[test]
+fn a_drop_with_the_interface_sums_is_identical_on_one_and_two_threads() {
+    for gauge in [false, true] {
+        let run = |threads: usize| {
+            // Big enough for many rayon splits (a small range is split the same way every time).
+            let sim = periodic_box(120, threads, SmoothingMode::Fixed);
+            let (mut cfg, mut p) = (sim.config().clone(), sim.particles().clone());
+            cfg.fluids.push(FluidProps { name: "drop".into(), ..water(1.0, 2.0e-3) });
+            cfg.interfaces.push(Interface { a: 0, b: 1, sigma: 1.0e-4, dsigma_dt: 0.0, t_ref: 0.0 });
+            cfg.laplace_gauge = gauge;
+            let centre = VecD::<2>::new(0.06, 0.06);
+            for k in 0..p.len() {
+                if (p.x[k] - centre).norm() < 0.03 {
+                    p.phase[k] = 1;
+                }
+            }
+            let mut sim = Simulation::new(cfg, p).unwrap();
+            for _ in 0..10 {
+                sim.step().unwrap();
+            }
+            (sim.in_id_order(&sim.particles().x), sim.in_id_order(&sim.particles().v), sim.time())
+        };
+        let one = run(1);
+        for _ in 0..3 {
+            assert!(one == run(2), "gauge {gauge}: the drop differs between 1 and 2 threads");
+        }
+    }
 }
 
 /// A run restored from a checkpoint (through the column layout a file stores) steps bit for

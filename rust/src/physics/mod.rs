@@ -88,3 +88,22 @@ pub(crate) fn all_neighbours(nbrs: &[u32], pred: impl Fn(usize) -> bool) -> bool
     }
     blocks.remainder().iter().fold(true, |ok, &j| ok & pred(j as usize))
 }
+
+/// Σ_i f(i) over 0..n with the same bits on any thread count: fixed blocks of indices are
+/// folded in order on whichever thread takes them, then the block sums in block order. (A
+/// rayon `reduce` associates as work stealing splits the range, so its f64 sums, and every
+/// state that reads them, differed from run to run on two threads.)
+pub(crate) fn ordered_sum<T, F, A>(n: usize, zero: T, f: F, add: A) -> T
+where
+    T: Copy + Send + Sync,
+    F: Fn(usize) -> T + Sync,
+    A: Fn(T, T) -> T + Sync,
+{
+    use rayon::prelude::*;
+    const BLOCK: usize = 1024;
+    let parts: Vec<T> = (0..n.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|b| (b * BLOCK..((b + 1) * BLOCK).min(n)).fold(zero, |acc, i| add(acc, f(i))))
+        .collect();
+    parts.into_iter().fold(zero, &add)
+}

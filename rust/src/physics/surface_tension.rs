@@ -6,7 +6,7 @@
 //!
 //! Convention: c = 1 on the second fluid of the interface, so n points into it and κ > 0 when
 //! that fluid is a drop; F then points into the drop, which raises its pressure by σκ.
-use super::{all_neighbours, Ctx, MIN_ROWS};
+use super::{all_neighbours, ordered_sum, Ctx, MIN_ROWS};
 use crate::config::Interface;
 use crate::dim::{Dim, DimOps};
 use crate::kernel::Kernel;
@@ -301,16 +301,19 @@ where
 /// the static jump (docs/physics.md). Returns the per-fluid offsets and g.
 pub fn laplace_gauge<const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real) -> (Vec<Real>, Real) {
     let p = ctx.p;
-    let (sk, sw, na, nb) = (0..p.len())
-        .into_par_iter()
-        .with_min_len(MIN_ROWS)
-        .filter(|&i| p.kind[i] == Kind::Fluid && (p.phase[i] == it.a || p.phase[i] == it.b))
-        .map(|i| {
+    let (sk, sw, na, nb) = ordered_sum(
+        p.len(),
+        (0.0, 0.0, 0usize, 0usize),
+        |i| {
+            if !(p.kind[i] == Kind::Fluid && (p.phase[i] == it.a || p.phase[i] == it.b)) {
+                return (0.0, 0.0, 0, 0);
+            }
             let w = band_weight(ctx, &p.normal, threshold, i);
             let (a, b) = if p.phase[i] == it.b { (0usize, 1usize) } else { (1, 0) };
             (w * p.curvature[i], w, a, b)
-        })
-        .reduce(|| (0.0, 0.0, 0, 0), |x, y| (x.0 + y.0, x.1 + y.1, x.2 + y.2, x.3 + y.3));
+        },
+        |x, y| (x.0 + y.0, x.1 + y.1, x.2 + y.2, x.3 + y.3),
+    );
     let mut out = vec![0.0; ctx.cfg.fluids.len()];
     if sw <= 0.0 {
         return (out, 0.0);
@@ -399,12 +402,12 @@ pub fn balance_closed_interface<const D: usize>(ctx: &Ctx<D>, a_surface: &mut [V
     if touches_wall {
         return None;
     }
-    let (f, w) = (0..p.len())
-        .into_par_iter()
-        .with_min_len(MIN_ROWS)
-        .filter(|&i| carries(i))
-        .map(|i| (a_surface[i] * p.mass[i], p.normal[i].norm() * volume(ctx, i)))
-        .reduce(|| (VecD::<D>::zeros(), 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+    let (f, w) = ordered_sum(
+        p.len(),
+        (VecD::<D>::zeros(), 0.0),
+        |i| if carries(i) { (a_surface[i] * p.mass[i], p.normal[i].norm() * volume(ctx, i)) } else { (VecD::<D>::zeros(), 0.0) },
+        |a, b| (a.0 + b.0, a.1 + b.1),
+    );
     if w <= 0.0 {
         return Some(VecD::<D>::zeros());
     }
