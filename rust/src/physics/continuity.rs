@@ -65,10 +65,7 @@ where
         // (negated as the old skip was, so a NaN distance still reaches the sums).
         for_each_batch(batch, &fold, |j| p.x[j], xi, ctx.nbrs.neighbors(i), |_, r2| !(r2 >= support2), |b| {
             // kh.grad's division of every kept pair first (independent), then the sums.
-            let [dwdr_r, ..] = &mut b.s;
-            for k in 0..b.len {
-                dwdr_r[k] = kh.dw_dr(b.r[k]) / b.r[k];
-            }
+            b.fill_dw_dr_over_r(&kh);
             let b = &*b;
             for k in 0..b.len {
                 let j = b.j[k] as usize;

@@ -68,11 +68,8 @@ where
             // Negated as the old skip was, so a NaN distance still reaches the sums.
             !(r2 >= reach * reach)
         }, |b| {
-            // The kernel and its division of every kept pair first (independent), then the sums.
-            let [dwdr_r, ..] = &mut b.s;
-            for k in 0..b.len {
-                dwdr_r[k] = kh.dw_dr(b.r[k]) / b.r[k];
-            }
+            // kh.grad's division of every kept pair first (independent), then the sums.
+            b.fill_dw_dr_over_r(&kh);
             let b = &*b;
             for k in 0..b.len {
                 let j = b.j[k] as usize;

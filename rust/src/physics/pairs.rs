@@ -5,6 +5,8 @@
 //! many per-pair values spill. Split in two, the first loop's iterations are independent (the
 //! latencies overlap) and the second reads the kept pairs' geometry from a small stack array.
 //! Kept pairs come in list order, so every sum adds in the same order as a single loop.
+use crate::dim::{Dim, DimOps};
+use crate::kernel::{Kernel, KernelAt};
 use crate::neighbors::Folder;
 use crate::{Real, VecD};
 
@@ -26,6 +28,18 @@ pub(crate) struct PairBatch<const D: usize> {
 impl<const D: usize> PairBatch<D> {
     pub(crate) fn new() -> Self {
         PairBatch { j: [0; BATCH], rij: [VecD::<D>::zeros(); BATCH], r2: [0.0; BATCH], r: [0.0; BATCH], s: [[0.0; BATCH]; 2], len: 0 }
+    }
+
+    /// `s[0]` = (∂W/∂r)/r of every kept pair (what ∇W = r_ij (∂W/∂r)/r needs), in one loop
+    /// of independent iterations before the sums.
+    #[inline(always)]
+    pub(crate) fn fill_dw_dr_over_r<K: Kernel<D>>(&mut self, kh: &KernelAt<K, D>)
+    where
+        Dim<D>: DimOps,
+    {
+        for k in 0..self.len {
+            self.s[0][k] = kh.dw_dr(self.r[k]) / self.r[k];
+        }
     }
 }
 
