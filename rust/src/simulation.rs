@@ -14,6 +14,7 @@ use crate::physics::continuity::density_rate;
 use crate::physics::momentum::acceleration_in;
 use crate::physics::multiphase::{acceleration_hu_adams_in, number_density};
 use crate::physics::packed::Neighbour;
+use crate::physics::ordered_sum;
 use crate::physics::shifting::shift_displacements;
 use crate::physics::viscosity::viscous_transpose;
 use crate::physics::heat::update_properties;
@@ -592,18 +593,20 @@ where
     pub fn diagnostics(&self) -> Diagnostics {
         let p = &self.p;
         let eos = &self.eos;
-        let (ke, v2, dv) = (0..p.len())
-            .into_par_iter()
-            .with_min_len(4096)
-            .filter(|&i| p.kind[i] == Kind::Fluid)
-            .map(|i| {
+        // In a fixed order (physics::ordered_sum), so the written diagnostics are the same bits
+        // on any thread count, as the state is.
+        let (ke, v2, dv) = ordered_sum(
+            p.len(),
+            (0.0, 0.0, 0.0),
+            |i| {
+                if p.kind[i] != Kind::Fluid {
+                    return (0.0, 0.0, 0.0);
+                }
                 let v2 = p.v[i].norm_squared();
                 (0.5 * p.mass[i] * v2, v2, (p.rho[i] / eos[p.phase[i] as usize].rho0() - 1.0).abs())
-            })
-            // Pairwise f64 sums depend on the split; the fold below is ordered per chunk and
-            // chunks are fixed by with_min_len, which keeps 1- and 2-thread runs equal enough for
-            // a diagnostic (the state itself never depends on this).
-            .reduce(|| (0.0, 0.0, 0.0), |a, b| (a.0 + b.0, a.1.max(b.1), a.2.max(b.2)));
+            },
+            |a: (Real, Real, Real), b: (Real, Real, Real)| (a.0 + b.0, a.1.max(b.1), a.2.max(b.2)),
+        );
         Diagnostics { time: self.time, dt: self.limits.map_or(0.0, |l| l.dt), kinetic_energy: ke, max_speed: v2.sqrt(), density_variation: dv }
     }
 
