@@ -338,3 +338,56 @@ def test_short_run_writes_droplet_diagnostics(tmp_path):
     assert np.all(small["wall_contact"] == 0) and np.all(np.isnan(small["contact_angle"]))
     assert [(e.kind, e.ids) for e in run.events] == [("wall_contact", (0,))]
     assert sim.tracker is not None and sim.history[-1]["droplet_count"] == 2
+
+
+def _lattice(n: int, hexagonal: bool = False) -> tuple[np.ndarray, float]:
+    dx = 1.0 / n
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    x = (i + 0.5 + (0.5 * (j % 2) if hexagonal else 0.0)) * dx
+    y = (j + 0.5) * dx
+    return np.stack([x.ravel(), y.ravel()], axis=1), dx
+
+
+@pytest.mark.parametrize("gap", [0.0, 0.25, 1.0, 1.9])
+def test_interface_gap_of_a_lattice_cut_along_a_line_and_drawn_apart(gap):
+    # Two half-lattices: the front rows sit (1 + gap) dx apart, the rows within a phase dx.
+    pts, dx = _lattice(40)
+    ph = (pts[:, 0] > 0.5).astype(int)
+    pts[ph == 1, 0] += gap * dx
+    r = D.interface_gap(pts, ph, np.zeros(len(pts), int), dx=dx, periodic=[False, True], box_min=[0, 0], box_max=[1, 1])
+    assert r["ratio"] == pytest.approx(1.0 + gap, rel=1e-9)
+    assert r["band"] == 80  # one front row of 40 on each side, whatever the gap
+
+
+def test_interface_gap_of_a_lattice_drop_and_of_interpenetrating_phases():
+    pts, dx = _lattice(60)
+    drop = np.linalg.norm(pts - 0.5, axis=1) < 0.25
+    kind = np.zeros(len(pts), int)
+    box = dict(periodic=[True, True], box_min=[0, 0], box_max=[1, 1])
+    # A drop cut out of the lattice: the staircase's front particles have unlike neighbours at
+    # dx (faces) or sqrt(2) dx (corners), like ones at dx.
+    r = D.interface_gap(pts, drop.astype(int), kind, dx=dx, **box)
+    assert 1.0 <= r["ratio"] <= math.sqrt(2.0)
+    # Shuffled colours in a band: an unlike neighbour is as close as the lattice allows (dx),
+    # a like one often farther, so the ratio falls below 1.
+    rng = np.random.default_rng(3)
+    mixed = drop.copy()
+    band = np.abs(np.linalg.norm(pts - 0.5, axis=1) - 0.25) < 2 * dx
+    mixed[band] = rng.random(band.sum()) < 0.5
+    assert D.interface_gap(pts, mixed.astype(int), kind, dx=dx, **box)["ratio"] < 0.99
+    # dx from mass and density; wall particles are not part of the interface.
+    kind2 = kind.copy()
+    kind2[pts[:, 1] < 2 * dx] = 1
+    r2 = D.interface_gap(pts, drop.astype(int), kind2, mass=np.full(len(pts), dx * dx), density=np.ones(len(pts)), **box)
+    assert r2["ratio"] == pytest.approx(r["ratio"])
+
+
+def test_interface_gap_errors_name_the_input():
+    pts, dx = _lattice(10)
+    one = np.zeros(len(pts), int)
+    with pytest.raises(ValueError, match="phase"):
+        D.interface_gap(pts, one, one, dx=dx)
+    with pytest.raises(ValueError, match="dx"):
+        D.interface_gap(pts, (pts[:, 0] > 0.5).astype(int), one)
+    with pytest.raises(ValueError, match="reach"):
+        D.interface_gap(pts, (pts[:, 0] > 0.5).astype(int), one, dx=dx, reach=0.5 * dx)

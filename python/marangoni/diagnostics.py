@@ -60,6 +60,7 @@ __all__ = [
     "contact_angle",
     "wall_from_side",
     "droplet_row",
+    "interface_gap",
     "EVENT_KINDS",
     "LINK_FACTOR",
     "H_FACTOR",
@@ -70,6 +71,8 @@ LINK_FACTOR = 1.5
 #: h / dx assumed for the defaults (the scene's default h_factor); contact distance and the
 #: wall exclusion band are 2h.
 H_FACTOR = 1.3
+#: Reach of :func:`interface_gap` in dx: gaps up to about this wide are measured.
+GAP_REACH = 3.0
 #: Default smallest particle count of a droplet.
 MIN_PARTICLES = 5
 EVENT_KINDS = ("appear", "vanish", "coalescence", "breakup", "merge_split", "contact", "wall_contact")
@@ -393,6 +396,60 @@ def _lengths(dx: Any, link: Any, mass: Any, density: Any, kd: np.ndarray, dim: i
         dx = _positive("dx", dx)
     link = LINK_FACTOR * dx if link is None else _positive("link", link)
     return dx, link
+
+
+# --------------------------------------------------------------------------------------
+# Interface gap
+# --------------------------------------------------------------------------------------
+
+
+def interface_gap(position: Any, phase: Any, kind: Any, *, dx: float | None = None, mass: Any = None,
+                  density: Any = None, reach: float | None = None, periodic: Sequence[bool] | None = None,
+                  box_min: Any = None, box_max: Any = None) -> dict[str, float]:
+    """How far apart the phases sit at a fluid-fluid interface, against the spacing within a phase.
+
+    The band is the front row of each phase: the fluid particles (``kind == 0``) that are the
+    nearest other-phase particle of some fluid particle within ``reach`` (default
+    :data:`GAP_REACH` dx).  The second row is nobody's nearest, so the band stays the front row
+    however wide a gap opens (up to ``reach``).  Over the band, ``unlike`` is the mean distance
+    to the nearest particle of another phase and ``like`` the mean distance to the nearest one
+    of the same phase; ``ratio = unlike / like`` is 1 when the interface packs like the bulk
+    (a lattice cut along a line), above 1 when the phases draw apart (an empty layer between
+    them) and below 1 when they interpenetrate.  ``band`` is the band's particle count.  ``dx`` defaults to the median (m / rho)^(1/D) of the fluid particles;
+    periodic axes need ``box_min``/``box_max``."""
+    p, ph, kd = _prepare(position, phase, kind)
+    dim = p.shape[1]
+    if dx is None:
+        dx = _dx_estimate(mass, density, kd, dim)
+        if dx is None:
+            raise _err("dx", None, "given (or mass and density) to set the band's reach")
+    else:
+        dx = _positive("dx", dx)
+    reach = GAP_REACH * dx if reach is None else _positive("reach", reach)
+    box = _Box.make(dim, periodic, box_min, box_max)
+    fluid = np.nonzero(kd == 0)[0]
+    if np.unique(ph[fluid]).size < 2:
+        raise _err("phase", f"{np.unique(ph[fluid]).size} fluid phase(s)", "at least two fluid phases for an interface")
+    i, j, d = _pairs(p[fluid], reach, box)
+    r = np.sqrt(np.einsum("ij,ij->i", d, d))
+    same = ph[fluid][i] == ph[fluid][j]
+    n = fluid.size
+    like = np.full(n, np.inf)
+    unlike = np.full(n, np.inf)
+    nearest = np.full(n, -1)
+    for a, b in ((i, j), (j, i)):
+        np.minimum.at(like, a[same], r[same])
+        np.minimum.at(unlike, a[~same], r[~same])
+    for a, b in ((i, j), (j, i)):
+        hit = ~same & (r == unlike[a])
+        nearest[a[hit]] = b[hit]
+    front = np.zeros(n, bool)
+    front[nearest[nearest >= 0]] = True
+    band = front & np.isfinite(like)
+    if not band.any():
+        raise _err("reach", reach, f"wide enough that some particle has one of another phase within it (no pair found; dx = {dx:g})")
+    u, l_ = float(unlike[band].mean()), float(like[band].mean())
+    return {"ratio": u / l_, "unlike": u, "like": l_, "band": int(band.sum()), "reach": float(reach)}
 
 
 # --------------------------------------------------------------------------------------

@@ -20,6 +20,7 @@ import numpy as np
 from .errors import InstabilityError
 from .scene import OUTLET_MODES, Box, Disk, Fluid, Polar, Scene
 from .validation_params import ParameterError, StepParams, ValidationParams, param
+from .validate_thermal import _gap_ratio
 
 
 def _count_fluid(sim: Any) -> int:
@@ -536,7 +537,8 @@ def _two_phase_scene(resolution: int, ratio: int, formulation: str, threads: int
                      params: DropParams | None = None, **scene_kw: Any) -> Scene:
     """Outer fluid filling the periodic box (side ``length``, default ``params.length``) and a drop
     (the interface's second fluid, colour 1, so its curvature is positive) in ``inner``,
-    starting at ``inner_pressure`` above the background; dx = R / resolution."""
+    starting at ``inner_pressure`` above the background (None: the Scene's default, its Laplace
+    pressure when no interface has a Marangoni stress); dx = R / resolution."""
     q = params or DropParams()
     R, sigma = q.radius, q.sigma
     L = q.length if length is None else length
@@ -674,7 +676,7 @@ def run_static_droplet(resolution: int = 15, variant: str = "ratio1", threads: i
         background_pressure = (STATIC_BACKGROUND_PRESSURE[ratio] if p.background is None else p.background) * sigma / R
     scene = _two_phase_scene(resolution, ratio, form, threads, Disk([0.5 * L, 0.5 * L], R), dt=dt, dt_override=dt_override,
                              laplace_gauge=gauge, background_pressure=background_pressure,
-                             inner_pressure=sigma / R if laplace_start else None, params=p)
+                             inner_pressure=sigma / R if laplace_start else 0.0, params=p)
     sim = scene.build()
     core = sim.core
     t_end = p.t_end if p.t_end is not None else STATIC_T_END[ratio]
@@ -788,7 +790,7 @@ def run_square_droplet(resolution: int = 15, variant: str = "ratio1", threads: i
             "radius_rms": float(np.nanstd(radii) / np.nanmean(radii)),
             "ke_peak": float(ke.max()), "ke_ratio": float(ke[-tail:].max() / ke.max()),
             "t_ke_peak": float(times[int(ke.argmax())]), "density_variation": float(np.max(dvar[samples // 2:])),
-            "formulation": form, "t_end": t_end}
+            "interface_gap": _gap_ratio(core, scene), "formulation": form, "t_end": t_end}
 
 
 # ---------------------------------------------------------------------------------------

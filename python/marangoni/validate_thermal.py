@@ -31,6 +31,7 @@ from typing import Any, Callable, ClassVar
 
 import numpy as np
 
+from .diagnostics import interface_gap
 from .scales import flat_interface_viscosity_ratio, ygb_2d_velocity
 from .scene import Box, Disk, Fluid, Scene
 from .thermal import Sinusoidal
@@ -39,6 +40,12 @@ from .validation_params import StepParams, ValidationParams, param
 __all__ = ["THERMAL_VALIDATIONS", "THERMAL_DEFAULT_VARIANTS", "THERMAL_PARAMETERS", "pendse_esmaeeli", "ygb_2d_velocity",
            "run_two_slab", "run_wall_conduction", "run_pendse_esmaeeli", "run_drop_migration", "run_ma_bothe",
            "TwoSlabParams", "WallConductionParams", "PendseEsmaeeliParams", "DropMigrationParams", "MaBotheParams"]
+
+
+def _gap_ratio(core: Any, scene: Scene) -> float:
+    """The interface gap ratio of the current particles (:func:`marangoni.diagnostics.interface_gap`)."""
+    return interface_gap(core.position, core.phase, core.kind, dx=scene.dx, periodic=scene.periodic,
+                         box_min=scene.domain_min, box_max=scene.domain_max)["ratio"]
 
 
 def _advance(core: Any, t: float) -> int:
@@ -753,7 +760,7 @@ def run_ma_bothe(resolution: int = 8, variant: str = "box8", threads: int = 0, t
             "U_over_U_ref": U / U_ref, "U_2D_over_U_ref": U2 / U_ref, "box_over_R": Lb / R,
             "plateau_drift": float((np.asarray(vs)[late][-1] - np.asarray(vs)[late][0]) / U2),
             "Re": P.rho * U_ref * R / P.mu, "Ca": P.mu * U_ref / P.sigma_0,
-            "density_variation": core.diagnostics()["density_variation"],
+            "density_variation": core.diagnostics()["density_variation"], "interface_gap": _gap_ratio(core, scene),
             "velocity_history_over_U_ref": [v / U_ref for v in vs], "time_history_over_t_ref": ts}
 
 
