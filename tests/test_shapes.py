@@ -78,7 +78,8 @@ def test_perturbed_drop_through_add_region():
 def test_shape_from_the_disk_distance_fills_the_disk_sites():
     a, b = _scene(temperature=290.0), _scene(temperature=290.0)
     a.length_scale = b.length_scale = 0.2  # a Shape gives no drop radius for the sound speed
-    a.add_region("drop", mg.Disk((0.5, 0.5), 0.2), temperature=310.0)
+    # pressure 0: a Disk drop would otherwise start at its Laplace pressure (a Shape has no radius)
+    a.add_region("drop", mg.Disk((0.5, 0.5), 0.2), temperature=310.0, pressure=0.0)
     b.add_region("drop", mg.Shape(lambda p: np.hypot(p[:, 0] - 0.5, p[:, 1] - 0.5) - 0.2), temperature=310.0)
     pa, pb = a.particles(), b.particles()
     assert (pa["phase"] == 1).sum() > 100

@@ -14,7 +14,8 @@ from marangoni.validation_params import ParameterError
 
 
 def _drop(**step):
-    return _two_phase_scene(10, 1, "hu_adams", 1, Disk([0.5, 0.5], 0.25), params=StaticDropletParams(**step))
+    # uncompressed start: the Laplace start's density would depend on the sound speed scaled below
+    return _two_phase_scene(10, 1, "hu_adams", 1, Disk([0.5, 0.5], 0.25), inner_pressure=0.0, params=StaticDropletParams(**step))
 
 
 def test_step_params_scale_the_limit_they_name_and_the_sound_speed():

@@ -48,7 +48,8 @@ A case file holds one scene and its run options, in SI units::
                              # curvature_passes > 0), and one
                              # rho c^2 for all phases; see marangoni.Scene)
     gamma = 7.0
-    background_pressure = 0.0
+    background_pressure = 0.0  # [Pa] (default: sigma / R for the fluids of an interface
+                             # without Marangoni stress, else 0; see marangoni.scales)
 
     [[region]]               # later regions overwrite earlier ones
     fluid = "water"
@@ -59,6 +60,8 @@ A case file holds one scene and its run options, in SI units::
     velocity = [0.0, 0.0]
     pressure = 0.0           # initial pressure above the background [Pa], e.g. sigma / R in a
                              # 2D drop: it then starts at its Laplace state, without ringing
+                             # (default: that Laplace pressure for a disk or polar drop of an
+                             # interface without Marangoni stress, else 0)
 
     [[wall]]
     side = "bottom"          # left, right, bottom, top (3D also front, back)

@@ -59,7 +59,7 @@ from . import lattice, thermal, wetting
 from .boundaries import buffer_config, buffers, wall_slip
 from .checks import err, finite
 from .materials import Fluid
-from .scales import resolved_colour_passes, resolved_curvature_passes, resolved_fluids
+from .scales import laplace_start_pressures, resolved_colour_passes, resolved_curvature_passes, resolved_fluids
 from .shapes import side_axes
 
 __all__ = ["KERNELS", "SMOOTHING", "FORMULATIONS", "WETTING_MODELS", "DEFAULT_CSF_THRESHOLD", "KERNEL_SUPPORT",
@@ -224,7 +224,7 @@ def buffer_reserve(scene: Any) -> int:
 
 def arrays(scene: Any) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """``(config, particles)`` for ``marangoni._core.Simulation``; one lattice pass."""
-    lat = lattice.build(scene)
+    lat = lattice.build(scene, laplace_start_pressures(scene))
     fluids = resolved_fluids(scene, lat)
     cfg = config(scene, fluids)
     rho0 = np.array([f.density for f in fluids])

@@ -135,9 +135,11 @@ def _fluid_index(scene: Any, name: str) -> int:
     return [f.name for f in scene.fluids].index(name)
 
 
-def build(scene: Any) -> Lattice:
+def build(scene: Any, default_pressure: dict[int, float] | None = None) -> Lattice:
     """The particle lattice of ``scene``: fluid sites by region (later regions overwrite),
-    buffer and wall sites outside the fluid box, and the initial fields of each."""
+    buffer and wall sites outside the fluid box, and the initial fields of each.
+    ``default_pressure``: region index -> initial pressure of a region without one (the
+    scene's Laplace starts, :func:`marangoni.scales.laplace_start_pressures`)."""
     if not scene.fluids:
         raise err("fluids", [], "at least one fluid (use scene.add_fluid)")
     if not scene.regions:
@@ -187,8 +189,9 @@ def build(scene: Any) -> Lattice:
                 raise err(f"region[{k}].temperature", "f(positions)", "finite values > 0 K")
             temp[mask] = t
         pres[mask] = 0.0
-        if region.pressure is not None:
-            q = region.pressure(fpos[mask].copy()) if callable(region.pressure) else region.pressure
+        given = region.pressure if region.pressure is not None else (default_pressure or {}).get(k)
+        if given is not None:
+            q = given(fpos[mask].copy()) if callable(given) else given
             q = np.broadcast_to(np.asarray(q, dtype=float), (int(mask.sum()),))
             if not np.all(np.isfinite(q)):
                 raise err(f"region[{k}].pressure", "f(positions)", "finite values [Pa]")

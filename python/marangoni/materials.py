@@ -29,7 +29,9 @@ class Fluid:
         velocity scale for the heaviest phase, raised for the capillary pressure scale when the
         scene has an interface, and a common rho0 c0^2 for all phases (see :class:`Scene`).
     gamma: Tait exponent (7 for water-like liquids), in [1, 10].
-    background_pressure: constant added to the Tait pressure [Pa].
+    background_pressure: constant added to the Tait pressure [Pa]; ``None`` = the scene's
+        default (:func:`marangoni.scales.derived_background_pressure`: sigma / R for the fluids
+        of an interface without Marangoni stress, else 0).
     conductivity: k [W/(m K)], a number or a law of T (:mod:`marangoni.laws`); giving it
         turns the energy equation on (``None``: no temperature work for this scene).
     heat_capacity: c_p [J/(kg K)], a number or a law of T (needed with ``conductivity``).
@@ -42,7 +44,7 @@ class Fluid:
     viscosity: Any
     sound_speed: float | None = None
     gamma: float = 7.0
-    background_pressure: float = 0.0
+    background_pressure: float | None = None
     conductivity: Any = None
     heat_capacity: Any = None
     heat_source: float = 0.0
@@ -71,9 +73,10 @@ class Fluid:
         self.gamma = finite(f"{n}: gamma", self.gamma)
         if not 1.0 <= self.gamma <= 10.0:
             raise err(f"{n}: gamma", self.gamma, "in [1, 10]")
-        self.background_pressure = finite(f"{n}: background_pressure", self.background_pressure)
-        if self.background_pressure < 0.0:
-            raise err(f"{n}: background_pressure", self.background_pressure, ">= 0 Pa")
+        if self.background_pressure is not None:
+            self.background_pressure = finite(f"{n}: background_pressure", self.background_pressure)
+            if self.background_pressure < 0.0:
+                raise err(f"{n}: background_pressure", self.background_pressure, ">= 0 Pa (or None: the scene's default)")
 
 
 @dataclass

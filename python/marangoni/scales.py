@@ -53,6 +53,8 @@ __all__ = [
     "temperature_range", "imposed_gradient", "dimensionless_groups", "format_groups", "scene_groups",
     "SPURIOUS_CA", "RESOLVED_FLOW_MULTIPLE", "spurious_capillary_number", "unresolved_flow_warnings",
     "flat_interface_viscosity_ratio", "held_interface_warnings", "scene_warnings",
+    "INTERFACE_BACKGROUND_PRESSURE", "has_marangoni", "derived_background_pressure", "laplace_start_pressures",
+    "derived_defaults", "format_derived_defaults",
 ]
 
 #: Sweeps of the across-band curvature average (``Scene.curvature_passes``) used by default
@@ -86,6 +88,102 @@ CAPILLARY_SOUND_SPEED_FACTOR_AVERAGED = 15.0
 #: from 5 dx.
 MIN_RADIUS_DX = 5.0
 
+
+
+#: Background pressure, in sigma / R, that the fluids of an interface get by default when no
+#: interface carries a Marangoni stress (:func:`derived_background_pressure`).  Measured
+#: (docs/validation.md, sixteenth session; Hu & Adams, 1 thread): the oscillating drop at density
+#: ratio 2, R = 15 dx has a period error of 11.4 / 1.9 / 5.5 / 12.7 % at 0 / 1 / 2 / 4 sigma/R
+#: (paper formulation 3.9 / 3.4 / 6.3 % at 0 / 1 / 2); the static drop's Laplace error at 10 /
+#: 15 / 20 dx is 0.8 / 3.6 / 2.8 % at 1 (ratio 1) and 5.2 / 1.3 / 0.16 % (ratio 2; at 2 sigma/R
+#: 6.4 / 2.7 / 1.6 %), with the Laplace start below.  With a Marangoni
+#: stress the default stays 0: a pressure level resists the Lagrangian thermocapillary flow
+#: (the Pendse-Esmaeeli deficit, docs/validation.md).
+INTERFACE_BACKGROUND_PRESSURE = 1.0
+
+
+def has_marangoni(scene: Any) -> bool:
+    """Whether any interface has a temperature-dependent tension (dtension_dT != 0)."""
+    return any(i.dtension_dT != 0.0 for i in scene.interfaces)
+
+
+def _capillary_defaults_apply(scene: Any) -> bool:
+    return bool(scene.interfaces) and not has_marangoni(scene) and max(i.tension for i in scene.interfaces) > 0.0
+
+
+def derived_background_pressure(scene: Any, fluid: Fluid) -> float:
+    """The background pressure of ``fluid``: its own ``background_pressure`` when given, else
+    :data:`INTERFACE_BACKGROUND_PRESSURE` x sigma / R (the largest tension of the fluid's
+    interfaces, R = :func:`capillary_length`) for a fluid of an interface when no interface of
+    the scene carries a Marangoni stress, else 0 (also 0 when R is unknown: no length_scale and
+    no Disk, Cap or Polar region, which only a scene that gives every sound speed may have).  A positive level keeps the pressure beside an
+    interface above zero, where the surface force pulls on it."""
+    if fluid.background_pressure is not None:
+        return fluid.background_pressure
+    R = _known_capillary_length(scene)
+    if not _capillary_defaults_apply(scene) or R is None:
+        return 0.0
+    sigma = max((i.tension for i in scene.interfaces if fluid.name in i.fluids), default=0.0)
+    return INTERFACE_BACKGROUND_PRESSURE * sigma / R if sigma > 0.0 else 0.0
+
+
+def _known_capillary_length(scene: Any) -> float | None:
+    # None for a scene that gives every sound speed and neither a length_scale nor a drop
+    # radius: nothing then needs R, and the background stays 0 (the docstring above).
+    try:
+        return capillary_length(scene)
+    except ValueError:
+        return None
+
+
+def laplace_start_pressures(scene: Any) -> dict[int, float]:
+    """Region index -> initial pressure above the background for the regions that get the
+    Laplace start by default: a Disk region without a ``pressure`` whose fluid has an
+    interface, when no interface carries a Marangoni stress; (D - 1) sigma / R with R the
+    disk's radius.  A circular drop built at its Laplace pressure does not ring: the static
+    drop's per-snapshot Laplace scatter fell from 6.4 % to 1.4 % of sigma / R (density ratio 2,
+    15 dx).  A Polar drop (a deformed one, set to oscillate) keeps 0: with sigma / R0 its period
+    and damping errors moved both ways (docs/validation.md, sixteenth session).  Migrating
+    drops keep 0: one started at sigma / R migrated 10 % slower."""
+    if not _capillary_defaults_apply(scene):
+        return {}
+    out = {}
+    for k, r in enumerate(scene.regions):
+        if r.pressure is not None or not isinstance(r.shape, Disk):
+            continue
+        sigma = max((i.tension for i in scene.interfaces if r.fluid in i.fluids), default=0.0)
+        if sigma > 0.0:
+            out[k] = (scene.dim - 1) * sigma / float(r.shape.radius)
+    return out
+
+
+def derived_defaults(scene: Any) -> dict[str, Any]:
+    """The capillary defaults the scene derived (empty when none applies): the background
+    pressure of every fluid left at None, and the regions' Laplace starts."""
+    if not _capillary_defaults_apply(scene):
+        return {}
+    bg = {f.name: derived_background_pressure(scene, f) for f in scene.fluids if f.background_pressure is None}
+    starts = {f"region[{k}] '{scene.regions[k].fluid}'": p for k, p in laplace_start_pressures(scene).items()}
+    out: dict[str, Any] = {}
+    if any(v > 0.0 for v in bg.values()):
+        out["background_pressure"] = bg
+        out["background_pressure_sigma_over_R"] = INTERFACE_BACKGROUND_PRESSURE
+        out["R"] = _known_capillary_length(scene)
+    if starts:
+        out["laplace_start"] = starts
+    return out
+
+
+def format_derived_defaults(d: Mapping[str, Any]) -> str:
+    """:func:`derived_defaults` as start-up lines ('' when empty)."""
+    lines = []
+    if d.get("background_pressure"):
+        names = ", ".join(f"'{n}' {p:.4g} Pa" for n, p in d["background_pressure"].items())
+        lines.append(f"background pressure (default, {d['background_pressure_sigma_over_R']:g} x sigma/R, R = {d['R']:.4g} m): {names}")
+    if d.get("laplace_start"):
+        names = ", ".join(f"{n} {p:.4g} Pa" for n, p in d["laplace_start"].items())
+        lines.append(f"Laplace start (default, (D-1) sigma/R above the background): {names}")
+    return "\n".join(lines)
 
 
 def velocity_scale(scene: Any, lat: Lattice) -> float:
@@ -180,7 +278,7 @@ def resolved_fluids(scene: Any, lat: Lattice) -> list[Fluid]:
                     "(sound speed = 10 x velocity scale)",
                 )
             c = math.sqrt(k / f.density)
-        out.append(Fluid(f.name, f.density, f.viscosity, c, f.gamma, f.background_pressure,
+        out.append(Fluid(f.name, f.density, f.viscosity, c, f.gamma, derived_background_pressure(scene, f),
                          f.conductivity, f.heat_capacity, f.heat_source))
     return out
 

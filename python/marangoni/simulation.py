@@ -22,7 +22,7 @@ from .casewriter import scene_to_toml
 from .diagnostics import _SIDES, MIN_PARTICLES, DropletTracker, FlatWall, _as_wall, droplet_row
 from .errors import InstabilityError, InterfaceBreakdownWarning
 from .io import RunWriter, prepare_resume
-from .scales import format_dt_limits, format_groups, scene_groups
+from .scales import derived_defaults, format_derived_defaults, format_dt_limits, format_groups, scene_groups
 
 __all__ = ["Simulation", "core_module"]
 
@@ -156,6 +156,9 @@ class Simulation:
         self.dimensionless: dict[str, Any] | None = None
         if scene is not None:
             self.dimensionless = scene_groups(scene)
+        #: The capillary defaults the scene derived (scales.derived_defaults), printed when the
+        #: first run starts and stored in the output's /meta.
+        self.derived_defaults: dict[str, Any] = derived_defaults(scene) if scene is not None else {}
         self._groups_printed = False
         #: Droplet tracker (:meth:`track_droplets`); None = no droplet diagnostics.
         self.tracker: DropletTracker | None = None
@@ -561,6 +564,8 @@ class Simulation:
         writer = self._open(output, t_end, every) if output is not None else None
         if progress and self.dimensionless is not None and not self._groups_printed:
             sys.stderr.write(format_groups(self.dimensionless) + "\n")
+        if progress and self.derived_defaults and not self._groups_printed:
+            sys.stderr.write(format_derived_defaults(self.derived_defaults) + "\n")
         if progress and not self._groups_printed:
             sys.stderr.write(format_dt_limits(self.dt_limits(), self.config.get("dt")) + "\n")
             self._groups_printed = True
@@ -661,7 +666,8 @@ class Simulation:
             run_options=run_options,
             scene=self.scene.to_dict(strict=False) if self.scene is not None else None,
             mode=mode,
-            extra_meta={"dimensionless": self.dimensionless} if self.dimensionless is not None else None,
+            extra_meta={k: v for k, v in (("dimensionless", self.dimensionless), ("derived_defaults", self.derived_defaults or None))
+                        if v is not None} or None,
         )
         self._outputs.add(key)
         return writer
