@@ -1,6 +1,7 @@
 """Scenes whose flow the scheme cannot give say so at build time: a Marangoni flow weaker than
-the spurious currents (UnresolvedFlowWarning), and particles held in place where the interface
-is not a steady solution of the held problem (HeldParticlesWarning)."""
+the spurious currents (UnresolvedFlowWarning), particles held in place where the interface
+is not a steady solution of the held problem (HeldParticlesWarning), and a large density ratio
+with fluids less viscous on the capillary scale than the scheme holds (LowOhnesorgeWarning)."""
 import math
 import warnings
 
@@ -79,3 +80,50 @@ def test_held_layers_are_flagged_unless_the_flat_interface_balances_the_normal_s
     assert len(msgs) == 1 and f"{need:.4g}" in msgs[0] and "= 1 " in msgs[0], msgs
     with pytest.warns(mg.HeldParticlesWarning):
         layers(1e-2).build()
+
+
+def drop_in(outer, drop, sigma, R=2e-4, res=10):
+    """A Disk drop of radius R in a 4 R periodic box: ``outer`` and ``drop`` are (rho, mu)."""
+    L = 4 * R
+    scene = mg.Scene(dim=2, dx=R / res, domain_min=(0, 0), domain_max=(L, L), periodic=(True, True), threads=1)
+    scene.plausibility_warnings = False
+    scene.add_fluid(mg.Fluid("outer", *outer))
+    scene.add_fluid(mg.Fluid("drop", *drop))
+    scene.add_region("outer", mg.Box((0, 0), (L, L)))
+    scene.add_region("drop", mg.Disk((L / 2, L / 2), R))
+    scene.add_interface(("outer", "drop"), sigma)
+    return scene
+
+
+AIR, WATER = (1.2, 1.8e-5), (1000.0, 1.0e-3)
+
+
+def test_water_in_air_warns_with_both_ohnesorge_numbers_and_the_viscosities_that_would_hold():
+    scene = drop_in(AIR, WATER, 0.07)
+    (msg,) = scales.low_ohnesorge_warnings(scene)
+    # Oh = mu / sqrt(rho sigma R): air 1.8e-5 / sqrt(1.2 * 0.07 * 2e-4), water 1e-3 / sqrt(1000 * 0.07 * 2e-4)
+    assert "density ratio 833" in msg and "'outer' 0.00439" in msg and "'drop' 0.00845" in msg
+    assert "'outer' mu >= 6.15e-05 Pa s" in msg and "'drop' mu >= 0.00177 Pa s" in msg
+    with pytest.warns(mg.LowOhnesorgeWarning, match="Ohnesorge"):
+        scene.build()
+
+
+def test_viscous_enough_or_low_density_ratio_scenes_do_not_warn():
+    # the ratio-1000 validation's fluids (Oh 0.02 / 0.063) and water in oil (ratio 1.25, Oh 0.008)
+    assert scales.low_ohnesorge_warnings(drop_in((1.0, 0.01), (1000.0, 1.0), 1.0, R=0.25)) == []
+    assert scales.low_ohnesorge_warnings(drop_in((800.0, 5e-3), WATER, 0.03, R=5e-4)) == []
+    # ratio 10 exactly is not above the threshold
+    assert scales.low_ohnesorge_warnings(drop_in((100.0, 1.8e-5), WATER, 0.07)) == []
+
+
+@pytest.mark.xfail(strict=True, raises=mg.InstabilityError,
+                   reason="issue 19 item 1: a low-viscosity drop at density ratio ~1000 (water in air) is not held")
+def test_water_in_air_runs_one_millisecond():
+    # Measured: InstabilityError at step 8 803 (t = 0.43 ms) with the defaults: it stops with a
+    # named error, not NaNs. When this passes, LowOhnesorgeWarning's threshold is to be re-measured.
+    pytest.importorskip("marangoni._core")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mg.LowOhnesorgeWarning)
+        sim = drop_in(AIR, WATER, 0.07).build()
+    sim.core.run_until(1e-3)
+    assert math.isfinite(sim.diagnostics()["kinetic_energy"])

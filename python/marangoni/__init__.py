@@ -24,7 +24,8 @@ from __future__ import annotations
 from ._version import __version__
 from .casefile import CaseError, load_case
 from .errors import (HeldParticlesWarning, InstabilityError, InterfaceBreakdownWarning, PlausibilityWarning,
-                     ResolutionWarning, RunFileError, StabilityLimitError, TimeStepCollapseError, UnresolvedFlowWarning)
+                     ResolutionWarning, RunFileError, StabilityLimitError, TimeStepCollapseError, UnresolvedFlowWarning,
+                     LowOhnesorgeWarning)
 from .plausibility import check_plausibility
 from .io import load
 from .laws import Constant, Linear, LinearProfile, PaperViscosity, Quadratic, Sinusoidal, Table
@@ -65,6 +66,7 @@ __all__ = [
     "InterfaceBreakdownWarning",
     "ResolutionWarning",
     "UnresolvedFlowWarning",
+    "LowOhnesorgeWarning",
     "HeldParticlesWarning",
     "PlausibilityWarning",
     "TimeStepCollapseError",

@@ -61,6 +61,11 @@ class UnresolvedFlowWarning(UserWarning):
     would let it be measured (see :func:`marangoni.scales.unresolved_flow_warnings`)."""
 
 
+class LowOhnesorgeWarning(UserWarning):
+    """A fluid of an interface with a large density ratio is less viscous, on the capillary
+    scale, than the scheme holds (see :func:`marangoni.scales.low_ohnesorge_warnings`)."""
+
+
 class HeldParticlesWarning(UserWarning):
     """Particles held in place (``advection = False``) cannot give this scene's flow: its
     interface is not a steady solution of the held problem (see

@@ -40,7 +40,7 @@ import numpy as np
 
 from . import guards
 from .checks import err
-from .errors import HeldParticlesWarning, ResolutionWarning, UnresolvedFlowWarning
+from .errors import HeldParticlesWarning, LowOhnesorgeWarning, ResolutionWarning, UnresolvedFlowWarning
 from .lattice import Lattice, cells_per_axis
 from .laws import LinearProfile, Sinusoidal, value_at
 from .materials import Fluid
@@ -54,7 +54,7 @@ __all__ = [
     "SPURIOUS_CA", "RESOLVED_FLOW_MULTIPLE", "spurious_capillary_number", "unresolved_flow_warnings",
     "flat_interface_viscosity_ratio", "held_interface_warnings", "scene_warnings",
     "INTERFACE_BACKGROUND_PRESSURE", "has_marangoni", "derived_background_pressure", "laplace_start_pressures",
-    "derived_defaults", "format_derived_defaults",
+    "derived_defaults", "format_derived_defaults", "MIN_OHNESORGE", "MIN_OHNESORGE_RATIO", "low_ohnesorge_warnings",
 ]
 
 #: Sweeps of the across-band curvature average (``Scene.curvature_passes``) used by default
@@ -652,11 +652,60 @@ def held_interface_warnings(scene: Any) -> list[str]:
     return out
 
 
+#: Ohnesorge number Oh = mu / sqrt(rho sigma R) below which a fluid of an interface whose density
+#: ratio exceeds :data:`MIN_OHNESORGE_RATIO` warns: between the 0.0085 at which every such drop
+#: failed and the 0.02 from which it held.  Measured on a static
+#: drop (docs/validation.md, sixteenth session; 10 dx, Scene defaults): water in air (ratio 833,
+#: Oh 0.0085 / 0.0044) stops with InstabilityError within 0.5 ms; with the air's viscosity x 5
+#: (Oh 0.022) it runs with a -68 % Laplace error, with the water's x 8 (0.068) it stops later, and
+#: with both (0.068 / 0.022) it holds (+2.3 %, like the ratio-1000 validation's 0.063 / 0.020).
+#: At ratio 83 (air x 10 in density, Oh 0.0014) it stopped too.  At ratio 1.25 (water in oil,
+#: Oh 0.008 / 0.046) it holds (+3.3 %, scatter 2.2 %).
+MIN_OHNESORGE = 0.015
+#: Density ratio above which :data:`MIN_OHNESORGE` is checked.
+MIN_OHNESORGE_RATIO = 10.0
+
+
+def low_ohnesorge_warnings(scene: Any) -> list[str]:
+    """One message per interface of density ratio above :data:`MIN_OHNESORGE_RATIO` with a fluid
+    whose Oh = mu / sqrt(rho sigma R) (R the capillary length, properties at the scene's mean
+    temperature) is below :data:`MIN_OHNESORGE`. Empty otherwise."""
+    if not scene.interfaces:
+        return []
+    try:
+        R = capillary_length(scene)
+    except ValueError:
+        return []
+    span = temperature_range(scene)
+    T = 0.5 * (span[0] + span[1]) if span else 293.15
+    out = []
+    for k, it in enumerate(scene.interfaces):
+        fl = [scene.fluid(n) for n in it.fluids]
+        ratio = max(f.density for f in fl) / min(f.density for f in fl)
+        if ratio <= MIN_OHNESORGE_RATIO or it.tension <= 0.0:
+            continue
+        oh = {f.name: value_at(f.viscosity, T) / math.sqrt(f.density * it.tension * R) for f in fl}
+        low = {n: v for n, v in oh.items() if v < MIN_OHNESORGE}
+        if not low:
+            continue
+        need = ", ".join(f"'{n}' mu >= {MIN_OHNESORGE * math.sqrt(scene.fluid(n).density * it.tension * R):.3g} Pa s" for n in low)
+        out.append(
+            f"interfaces[{k}] ({it.fluids[0]}/{it.fluids[1]}): density ratio {ratio:.3g} with Ohnesorge numbers "
+            + ", ".join(f"'{n}' {v:.3g}" for n, v in oh.items())
+            + f" (mu / sqrt(rho sigma R), R = {R:.3g} m); at density ratios above {MIN_OHNESORGE_RATIO:g} the scheme "
+            f"held a drop with Oh >= 0.02 in every fluid and failed at 0.0085 and below (water in air, Oh 0.0085 / 0.0044, "
+            f"stops with InstabilityError within a few thousand steps; docs/validation.md). Expect the run to stop or "
+            f"to be inaccurate; Oh reaches {MIN_OHNESORGE:g} with {need}, or with a smaller drop (Oh grows as R^-1/2)")
+    return out
+
+
 def scene_warnings(scene: Any) -> list[tuple[type[Warning], str]]:
     """Every build-time warning of a scene, with its category: :func:`resolution_warnings`
     (:class:`marangoni.ResolutionWarning`), :func:`unresolved_flow_warnings`
-    (:class:`marangoni.UnresolvedFlowWarning`) and :func:`held_interface_warnings`
-    (:class:`marangoni.HeldParticlesWarning`)."""
+    (:class:`marangoni.UnresolvedFlowWarning`), :func:`held_interface_warnings`
+    (:class:`marangoni.HeldParticlesWarning`) and :func:`low_ohnesorge_warnings`
+    (:class:`marangoni.LowOhnesorgeWarning`)."""
     return ([(ResolutionWarning, m) for m in resolution_warnings(scene)]
             + [(UnresolvedFlowWarning, m) for m in unresolved_flow_warnings(scene)]
-            + [(HeldParticlesWarning, m) for m in held_interface_warnings(scene)])
+            + [(HeldParticlesWarning, m) for m in held_interface_warnings(scene)]
+            + [(LowOhnesorgeWarning, m) for m in low_ohnesorge_warnings(scene)])

@@ -30,7 +30,7 @@ pub enum SphError {
         hint: String,
     },
     /// The run became unstable (velocity or density out of bounds) before any NaN appeared.
-    #[error("instability at step {step} (t = {time:.6e} s): {field} of particle {index} = {value:.4e} exceeds {limit:.4e}; {hint}")]
+    #[error("instability at step {step} (t = {time:.6e} s): {field} of particle {index} = {value:.4e} is past its bound {limit:.4e}; {hint}")]
     Unstable {
         /// Field name.
         field: &'static str,
