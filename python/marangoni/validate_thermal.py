@@ -679,6 +679,7 @@ def run_drop_migration(resolution: int = 8, variant: str = "box6", threads: int 
            "U_over_U2D": U_hot / U2, "box_over_R": box, "plateau_drift": U_plateau_drift,
            "interface_flow": flow_up / U2, "interface_flow_hot_to_cold": bool(flow_up > 0),
            "moves_to_hot": bool(U_hot > 0), "density_variation": core.diagnostics()["density_variation"],
+           "interface_gap": _gap_ratio(core, scene),
            "velocity_history": vs, "time_history": ts}
     if not marangoni:
         row["error"] = abs(U_hot) / U2  # relative to the sigma_T != 0 velocity scale
