@@ -60,7 +60,7 @@ A case file holds one scene and its run options, in SI units::
     velocity = [0.0, 0.0]
     pressure = 0.0           # initial pressure above the background [Pa], e.g. sigma / R in a
                              # 2D drop: it then starts at its Laplace state, without ringing
-                             # (default: that Laplace pressure for a disk or polar drop of an
+                             # (default: that Laplace pressure for a disk drop of an
                              # interface without Marangoni stress, else 0)
 
     [[wall]]

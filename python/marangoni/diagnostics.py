@@ -415,8 +415,9 @@ def interface_gap(position: Any, phase: Any, kind: Any, *, dx: float | None = No
     to the nearest particle of another phase and ``like`` the mean distance to the nearest one
     of the same phase; ``ratio = unlike / like`` is 1 when the interface packs like the bulk
     (a lattice cut along a line), above 1 when the phases draw apart (an empty layer between
-    them) and below 1 when they interpenetrate.  ``band`` is the band's particle count.  ``dx`` defaults to the median (m / rho)^(1/D) of the fluid particles;
-    periodic axes need ``box_min``/``box_max``."""
+    them) and below 1 when they interpenetrate.  ``band`` is the band's particle count.
+    ``dx`` defaults to the median (m / rho)^(1/D) of the fluid particles; periodic axes need
+    ``box_min``/``box_max``."""
     p, ph, kd = _prepare(position, phase, kind)
     dim = p.shape[1]
     if dx is None:
@@ -437,7 +438,7 @@ def interface_gap(position: Any, phase: Any, kind: Any, *, dx: float | None = No
     like = np.full(n, np.inf)
     unlike = np.full(n, np.inf)
     nearest = np.full(n, -1)
-    for a, b in ((i, j), (j, i)):
+    for a in (i, j):
         np.minimum.at(like, a[same], r[same])
         np.minimum.at(unlike, a[~same], r[~same])
     for a, b in ((i, j), (j, i)):

@@ -128,8 +128,8 @@ def derived_background_pressure(scene: Any, fluid: Fluid) -> float:
 
 
 def _known_capillary_length(scene: Any) -> float | None:
-    # None for a scene that gives every sound speed and neither a length_scale nor a drop
-    # radius: nothing then needs R, and the background stays 0 (the docstring above).
+    # None for a scene with neither a length_scale nor a drop radius (only one that gives every
+    # sound speed builds): the R-based defaults and warnings then do not apply.
     try:
         return capillary_length(scene)
     except ValueError:
@@ -545,9 +545,8 @@ def unresolved_flow_warnings(scene: Any) -> list[str]:
     grad = imposed_gradient(scene)
     if not grad:
         return out
-    try:
-        R = capillary_length(scene)
-    except ValueError:
+    R = _known_capillary_length(scene)
+    if R is None:
         return out
     per = R / scene.dx
     ca_s = spurious_capillary_number(per)
@@ -670,11 +669,8 @@ def low_ohnesorge_warnings(scene: Any) -> list[str]:
     """One message per interface of density ratio above :data:`MIN_OHNESORGE_RATIO` with a fluid
     whose Oh = mu / sqrt(rho sigma R) (R the capillary length, properties at the scene's mean
     temperature) is below :data:`MIN_OHNESORGE`. Empty otherwise."""
-    if not scene.interfaces:
-        return []
-    try:
-        R = capillary_length(scene)
-    except ValueError:
+    R = _known_capillary_length(scene) if scene.interfaces else None
+    if R is None:
         return []
     span = temperature_range(scene)
     T = 0.5 * (span[0] + span[1]) if span else 293.15
