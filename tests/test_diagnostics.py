@@ -391,3 +391,76 @@ def test_interface_gap_errors_name_the_input():
         D.interface_gap(pts, (pts[:, 0] > 0.5).astype(int), one)
     with pytest.raises(ValueError, match="reach"):
         D.interface_gap(pts, (pts[:, 0] > 0.5).astype(int), one, dx=dx, reach=0.5 * dx)
+
+
+def _periodic_lattice(n: int, hexagonal: bool = False) -> tuple[np.ndarray, tuple[float, float]]:
+    if hexagonal:  # rows sqrt(3)/2 apart, every other row shifted by half a spacing
+        dy = math.sqrt(3) / 2
+        pts = [((i + 0.5 * (k % 2)), k * dy) for k in range(n) for i in range(n)]
+        return np.array(pts, float), (float(n), n * dy)
+    g = np.arange(n) + 0.5
+    X, Y = np.meshgrid(g, g)
+    return np.c_[X.ravel(), Y.ravel()], (float(n), float(n))
+
+
+@pytest.mark.parametrize("hexagonal", [False, True])
+def test_arrangement_isotropy_is_zero_on_square_and_hexagonal_lattices(hexagonal):
+    # both lattices have M = (tr M / 2) I by symmetry (4- and 6-fold), and one number density
+    p, box = _periodic_lattice(20, hexagonal)
+    n = len(p)
+    ones = np.ones(n)
+    vol = 1.0 if not hexagonal else math.sqrt(3) / 2
+    phase = (p[:, 1] > box[1] / 2).astype(int)
+    r = D.arrangement_isotropy(p, np.zeros(n, int), h=1.3, mass=ones * vol, density=ones, phase=phase,
+                               periodic=(True, True), box_min=(0, 0), box_max=box)
+    for region in ("band", "bulk"):
+        assert r[f"{region}_anisotropy_p95"] < 1e-12, r
+        assert r[f"{region}_density_spread"] < 1e-12, r
+    if not hexagonal:
+        # rows within 2h = 2.6 of an unlike row: two on each side of both (periodic) interfaces
+        assert r["band"] == 8 * 20 and r["bulk"] == 12 * 20, r
+
+
+def test_arrangement_isotropy_of_jittered_particles_against_a_direct_sum():
+    p, box = _periodic_lattice(16)
+    rng = np.random.default_rng(3)
+    p = p + rng.uniform(-0.15, 0.15, p.shape)
+    n = len(p)
+    m, rho = rng.uniform(0.9, 1.1, n), rng.uniform(0.95, 1.05, n)
+    r = D.arrangement_isotropy(p, np.zeros(n, int), h=1.3, mass=m, density=rho, periodic=(True, True),
+                               box_min=(0, 0), box_max=box)
+    assert r["bulk"] == n and r["band"] == 0
+    # direct sum over every particle and its periodic images: M_i, eigenvalue spread, number density
+    h, norm = 1.3, 10 / (7 * math.pi * 1.3**2)
+    aniso, nd = [], []
+    for i in range(n):
+        d = p - p[i]
+        d -= np.round(d / box) * box
+        q = np.hypot(d[:, 0], d[:, 1]) / h
+        f = np.where(q < 1, 1 - 1.5 * q**2 + 0.75 * q**3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
+        df = np.where(q < 1, -3 * q + 2.25 * q**2, np.where(q < 2, -0.75 * (2 - q) ** 2, 0.0))
+        M = np.zeros((2, 2))
+        for k in np.nonzero((q > 0) & (q < 2))[0]:
+            grad_i = -(norm / h) * df[k] * d[k] / (q[k] * h)  # grad_i W_ik, d = x_k - x_i
+            M += (m[k] / rho[k]) * np.outer(d[k], grad_i)
+        ev = np.linalg.eigvalsh(0.5 * (M + M.T))
+        aniso.append(ev[1] - ev[0])
+        nd.append(norm * f.sum())
+    assert r["bulk_anisotropy"] == pytest.approx(np.mean(aniso), rel=1e-10)
+    assert r["bulk_anisotropy_p95"] == pytest.approx(np.percentile(aniso, 95), rel=1e-10)
+    assert r["bulk_density_spread"] == pytest.approx(np.std(nd) / np.mean(nd), rel=1e-10)
+    assert r["bulk_anisotropy"] > 0.02  # a 0.15 dx jitter is far from isotropic
+
+
+def test_arrangement_isotropy_errors_name_the_input():
+    p, box = _periodic_lattice(6)
+    n = len(p)
+    ones = np.ones(n)
+    with pytest.raises(ValueError, match="kernel"):
+        D.arrangement_isotropy(p, np.zeros(n, int), h=1.3, mass=ones, density=ones, kernel="gauss")
+    with pytest.raises(ValueError, match="h"):
+        D.arrangement_isotropy(p, np.zeros(n, int), h=0.0, mass=ones, density=ones)
+    with pytest.raises(ValueError, match="density"):
+        D.arrangement_isotropy(p, np.zeros(n, int), h=1.3, mass=ones, density=-ones)
+    with pytest.raises(ValueError, match="mass"):
+        D.arrangement_isotropy(p, np.zeros(n, int), h=1.3, mass=ones[:-1], density=ones)

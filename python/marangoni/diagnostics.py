@@ -61,6 +61,7 @@ __all__ = [
     "wall_from_side",
     "droplet_row",
     "interface_gap",
+    "arrangement_isotropy",
     "EVENT_KINDS",
     "LINK_FACTOR",
     "H_FACTOR",
@@ -451,6 +452,95 @@ def interface_gap(position: Any, phase: Any, kind: Any, *, dx: float | None = No
         raise _err("reach", reach, f"wide enough that some particle has one of another phase within it (no pair found; dx = {dx:g})")
     u, l_ = float(unlike[band].mean()), float(like[band].mean())
     return {"ratio": u / l_, "unlike": u, "like": l_, "band": int(band.sum()), "reach": float(reach)}
+
+
+# --------------------------------------------------------------------------------------
+# Arrangement isotropy
+# --------------------------------------------------------------------------------------
+
+_KERNEL_SHAPES = {
+    # W = norm / h^D f(q), f' = df/dq (the engine's kernels, rust/src/kernel.rs)
+    "cubic_spline": (lambda q: np.where(q < 1, 1 - 1.5 * q**2 + 0.75 * q**3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0)),
+                     lambda q: np.where(q < 1, -3 * q + 2.25 * q**2, np.where(q < 2, -0.75 * (2 - q) ** 2, 0.0)),
+                     {2: 10 / (7 * math.pi), 3: 1 / math.pi}),
+    "wendland_c2": (lambda q: np.where(q < 2, (1 - 0.5 * q) ** 4 * (2 * q + 1), 0.0),
+                    lambda q: np.where(q < 2, -5 * q * (1 - 0.5 * q) ** 3, 0.0),
+                    {2: 7 / (4 * math.pi), 3: 21 / (16 * math.pi)}),
+}
+
+
+def arrangement_isotropy(position: Any, kind: Any, *, h: float, mass: Any, density: Any, phase: Any = None,
+                         kernel: str = "cubic_spline", periodic: Sequence[bool] | None = None,
+                         box_min: Any = None, box_max: Any = None) -> dict[str, float]:
+    """How far the particle arrangement is from an isotropic one, in the interface band and the bulk.
+
+    Per fluid particle (``kind == 0``), over all its neighbours within the kernel support 2h
+    (wall particles included, as they complete the support):
+
+    * ``anisotropy`` = the difference of the eigenvalues (largest minus smallest) of the
+      symmetric part of M_i = Σ_j V_j (x_j − x_i) ⊗ ∇_iW_ij, V = m/ρ: the first-moment matrix
+      of the kernel-gradient correction of Bonet & Lok (1999): isotropic on square and hexagonal
+      lattices, 0.04-0.9 % anisotropic on a lattice stretched by 5-20 % at h = 1.3 dx, 6 % on one
+      jittered by +-0.1 dx;
+    * the number density n_i = Σ_j W_ij (self term included), whose relative spread (standard
+      deviation over mean) is reported: the quantity shifting and a background pressure act on.
+      A weakly compressible run keeps it uniform through the pressure; nothing keeps M isotropic
+      (the Pendse-Esmaeeli channel's arrangement at its end time: spread 0.04-0.08 %, anisotropy
+      1.6 % in the bulk and 5.7 % in the band, docs/validation.md).
+
+    ``band`` is the fluid particles with a neighbour of another fluid phase within 2h (needs
+    ``phase``), ``bulk`` the rest. Returns ``{band,bulk}_anisotropy`` (mean),
+    ``{band,bulk}_anisotropy_p95``, ``{band,bulk}_density_spread`` and the counts ``band``,
+    ``bulk`` (a region without particles reports NaN). Particles whose support is cut by an open
+    box edge (no wall there) read as anisotropic; periodic axes need ``box_min``/``box_max``."""
+    p = _points("position", position)
+    n, dim = p.shape
+    kd = _per_particle("kind", kind, n).astype(np.int64)
+    m = _per_particle("mass", mass, n).astype(float)
+    rho = _per_particle("density", density, n).astype(float)
+    if kernel not in _KERNEL_SHAPES:
+        raise _err("kernel", kernel, f"one of {', '.join(_KERNEL_SHAPES)}")
+    h = _positive("h", h)
+    if np.any(~(rho > 0)):
+        raise _err("density", float(rho[~(rho > 0)][0]), "positive values")
+    f, df, norms = _KERNEL_SHAPES[kernel]
+    if dim not in norms:
+        raise _err("position", f"{dim} columns", "2 or 3 (2D or 3D)")
+    norm = norms[dim] / h**dim
+    box = _Box.make(dim, periodic, box_min, box_max)
+    i, j, d = _pairs(p, 2.0 * h, box)  # d = x_j - x_i
+    r = np.sqrt(np.einsum("ij,ij->i", d, d))
+    keep = r > 0
+    i, j, d, r = i[keep], j[keep], d[keep], r[keep]
+    q = r / h
+    w = norm * f(q)
+    # (x_j - x_i) (x) grad_i W_ij = -(dW/dr / r) d (x) d, the same for the pair seen from j
+    phi = -(norm / h) * df(q) / r
+    dd = np.einsum("pa,pb->pab", d, d) * phi[:, None, None]
+    vol = m / rho
+    M = np.zeros((n, dim, dim))
+    np.add.at(M, i, dd * vol[j][:, None, None])
+    np.add.at(M, j, dd * vol[i][:, None, None])
+    nd = np.full(n, norm * float(f(np.zeros(1))[0]))
+    np.add.at(nd, i, w)
+    np.add.at(nd, j, w)
+    ev = np.linalg.eigvalsh(0.5 * (M + np.transpose(M, (0, 2, 1))))
+    aniso = ev[:, -1] - ev[:, 0]
+    fluid = kd == 0
+    band = np.zeros(n, bool)
+    if phase is not None:
+        ph = _per_particle("phase", phase, n).astype(np.int64)
+        unlike = fluid[i] & fluid[j] & (ph[i] != ph[j])
+        band[i[unlike]] = True
+        band[j[unlike]] = True
+    out: dict[str, float] = {}
+    for name, sel in (("band", fluid & band), ("bulk", fluid & ~band)):
+        k = int(sel.sum())
+        out[name] = k
+        out[f"{name}_anisotropy"] = float(aniso[sel].mean()) if k else math.nan
+        out[f"{name}_anisotropy_p95"] = float(np.percentile(aniso[sel], 95)) if k else math.nan
+        out[f"{name}_density_spread"] = float(nd[sel].std() / nd[sel].mean()) if k else math.nan
+    return out
 
 
 # --------------------------------------------------------------------------------------

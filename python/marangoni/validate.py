@@ -20,7 +20,7 @@ import numpy as np
 from .errors import InstabilityError
 from .scene import OUTLET_MODES, Box, Disk, Fluid, Polar, Scene
 from .validation_params import ParameterError, StepParams, ValidationParams, param
-from .validate_thermal import _gap_ratio
+from .validate_thermal import _anisotropy, _gap_ratio
 
 
 def _count_fluid(sim: Any) -> int:
@@ -790,7 +790,7 @@ def run_square_droplet(resolution: int = 15, variant: str = "ratio1", threads: i
             "radius_rms": float(np.nanstd(radii) / np.nanmean(radii)),
             "ke_peak": float(ke.max()), "ke_ratio": float(ke[-tail:].max() / ke.max()),
             "t_ke_peak": float(times[int(ke.argmax())]), "density_variation": float(np.max(dvar[samples // 2:])),
-            "interface_gap": _gap_ratio(core, scene), "formulation": form, "t_end": t_end}
+            "interface_gap": _gap_ratio(core, scene), **_anisotropy(core, scene), "formulation": form, "t_end": t_end}
 
 
 # ---------------------------------------------------------------------------------------

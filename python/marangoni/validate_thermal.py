@@ -31,7 +31,7 @@ from typing import Any, Callable, ClassVar
 
 import numpy as np
 
-from .diagnostics import interface_gap
+from .diagnostics import arrangement_isotropy, interface_gap
 from .scales import flat_interface_viscosity_ratio, ygb_2d_velocity
 from .scene import Box, Disk, Fluid, Scene
 from .thermal import Sinusoidal
@@ -46,6 +46,14 @@ def _gap_ratio(core: Any, scene: Scene) -> float:
     """The interface gap ratio of the current particles (:func:`marangoni.diagnostics.interface_gap`)."""
     return interface_gap(core.position, core.phase, core.kind, dx=scene.dx, periodic=scene.periodic,
                          box_min=scene.domain_min, box_max=scene.domain_max)["ratio"]
+
+
+def _anisotropy(core: Any, scene: Scene) -> dict[str, float]:
+    """Mean first-moment anisotropy of the current arrangement in the interface band and the bulk
+    (:func:`marangoni.diagnostics.arrangement_isotropy`): 0 on the starting lattice."""
+    r = arrangement_isotropy(core.position, core.kind, h=scene.h, mass=core.mass, density=core.density, phase=core.phase,
+                             kernel=scene.kernel, periodic=scene.periodic, box_min=scene.domain_min, box_max=scene.domain_max)
+    return {"band_moment_anisotropy": r["band_anisotropy"], "bulk_moment_anisotropy": r["bulk_anisotropy"]}
 
 
 def _advance(core: Any, t: float) -> int:
@@ -497,7 +505,8 @@ def run_pendse_esmaeeli(resolution: int = 10, variant: str = "k1", threads: int 
             "U_max_dimensionless": U_sim * mu2 / (P.T_0 * abs(sigma_T)),
             "U_max_dimensionless_exact": U * mu2 / (P.T_0 * abs(sigma_T)),
             "b_over_a": b / a, "mu_top_over_bottom": mu1 / mu2, "interface_crossing": crossing,
-            "Re": P.rho * abs(U) * a / mu1, "density_variation": diag["density_variation"], "t_end": core.time}
+            "Re": P.rho * abs(U) * a / mu1, "density_variation": diag["density_variation"], "t_end": core.time,
+            **_anisotropy(core, scene)}
 
 
 #: The thermocapillary stability run: sigma_T of the Pendse-Esmaeeli k1 channel times this, on
@@ -679,7 +688,7 @@ def run_drop_migration(resolution: int = 8, variant: str = "box6", threads: int 
            "U_over_U2D": U_hot / U2, "box_over_R": box, "plateau_drift": U_plateau_drift,
            "interface_flow": flow_up / U2, "interface_flow_hot_to_cold": bool(flow_up > 0),
            "moves_to_hot": bool(U_hot > 0), "density_variation": core.diagnostics()["density_variation"],
-           "interface_gap": _gap_ratio(core, scene),
+           "interface_gap": _gap_ratio(core, scene), **_anisotropy(core, scene),
            "velocity_history": vs, "time_history": ts}
     if not marangoni:
         row["error"] = abs(U_hot) / U2  # relative to the sigma_T != 0 velocity scale
@@ -762,7 +771,7 @@ def run_ma_bothe(resolution: int = 8, variant: str = "box8", threads: int = 0, t
             "plateau_drift": float((np.asarray(vs)[late][-1] - np.asarray(vs)[late][0]) / U2),
             "Re": P.rho * U_ref * R / P.mu, "Ca": P.mu * U_ref / P.sigma_0,
             "density_variation": core.diagnostics()["density_variation"], "interface_gap": _gap_ratio(core, scene),
-            "velocity_history_over_U_ref": [v / U_ref for v in vs], "time_history_over_t_ref": ts}
+            **_anisotropy(core, scene), "velocity_history_over_U_ref": [v / U_ref for v in vs], "time_history_over_t_ref": ts}
 
 
 def _surface_force(sim: Any, scale: float) -> float | None:
