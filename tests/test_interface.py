@@ -294,6 +294,20 @@ def test_square_droplet_case_is_small_and_two_phase():
     assert cfg["interfaces"] and opts["t_end"] > 0
 
 
+def test_transport_velocity_goes_to_the_engine_and_bad_settings_are_refused():
+    assert "transport_velocity" not in drop_scene().config()
+    assert drop_scene(transport_velocity=0.1).config()["transport_velocity"] == 0.1
+    for bad in (0.0, 1.5, -0.1, "0.1", True, float("nan")):
+        with pytest.raises(ValueError, match="transport_velocity"):
+            drop_scene(transport_velocity=bad)
+    with pytest.raises(ValueError, match="transport_velocity"):
+        drop_scene(formulation="paper", advection=False, transport_velocity=0.1)
+    sim = drop_scene(transport_velocity=0.1).build()
+    mass = sim.core.mass.sum()
+    sim.core.run_until(sim.core.time + 1e-6)
+    assert sim.core.mass.sum() == mass and np.isfinite(sim.core.position).all()
+
+
 def test_particle_shifting_goes_to_the_engine_and_bad_settings_are_refused():
     assert "particle_shifting" not in drop_scene().config()
     scene = drop_scene(particle_shifting={"density_gradient": 1.0})

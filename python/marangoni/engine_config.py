@@ -120,6 +120,18 @@ def parse_cfl(cfl: Mapping[str, float] | None) -> dict[str, float]:
     return out
 
 
+def parse_transport_velocity(beta: float | None, advection: bool) -> float | None:
+    """beta of the transport-velocity formulation (background pressure beta rho0 c0^2 in the
+    advection velocity only, Adami, Hu & Adams 2013); None: off."""
+    if beta is None:
+        return None
+    if isinstance(beta, bool) or not isinstance(beta, (int, float)) or not (0.0 < float(beta) <= 1.0):
+        raise err("transport_velocity", beta, "None or a number in (0, 1] (beta of the background pressure beta rho0 c0^2)")
+    if not advection:
+        raise err("transport_velocity", beta, "None when advection is off (fixed particles are not transported)")
+    return float(beta)
+
+
 def parse_shifting(particle_shifting: Mapping[str, float] | None, advection: bool) -> dict[str, float] | None:
     """Particle-shifting coefficients ``{density_gradient, concentration}`` (None: off)."""
     if particle_shifting is None:
@@ -175,6 +187,8 @@ def config(scene: Any, fluids: list[Fluid] | None = None) -> dict[str, Any]:
         config["advection"] = False
     if scene.particle_shifting is not None:
         config["particle_shifting"] = dict(scene.particle_shifting)
+    if scene.transport_velocity is not None:
+        config["transport_velocity"] = scene.transport_velocity
     if scene.viscous_transpose:
         config["viscous_transpose"] = True
     if scene.interfaces:

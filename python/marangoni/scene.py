@@ -25,7 +25,7 @@ from .checks import choice as _choice, count as _count, err as _err, finite as _
 from .checks import positive as _positive, vector as _vector, within as _within
 from .engine_config import (  # noqa: F401
     CFL_MAX, DEFAULT_CFL, DEFAULT_CSF_THRESHOLD, FORMULATIONS, KERNEL_SUPPORT, KERNELS, SMOOTHING, WETTING_MODELS,
-    parse_av, parse_cfl, parse_shifting,
+    parse_av, parse_cfl, parse_shifting, parse_transport_velocity,
 )
 from .lattice import Lattice
 from .materials import Fluid, Interface, make_interface
@@ -71,6 +71,11 @@ class Scene:
         2006); default (None): ``"hu_adams"`` with an interface, else ``"paper"``.
     particle_shifting: ``{"density_gradient": A_rho, "concentration": A_C}``, A_rho in [0, 1], A_C
         in [0, 0.02]: interface-aware Fickian shifting after each drift (Lind et al. 2012); None: off.
+    transport_velocity: beta in (0, 1] of the transport-velocity formulation (Adami, Hu & Adams
+        2013): a background pressure beta rho0 c0^2 moves the particles (not the momentum) towards
+        an even spacing; None: off (the default). Measured in docs/validation.md (seventeenth
+        session): it holds the Ma & Bothe drop's speed to 10 t_ref at beta = 0.3 and lowers the
+        two-layer channel's error at 0.03, but raises a static drop's spurious currents.
     csf_threshold: the CSF normal threshold, xi = csf_threshold / h (paper eq 15).
     csf_balance: remove the net surface force of a closed interface every step (True, default).
     laplace_gauge: carry the mean Laplace pressure as a pressure gauge on the minority phase
@@ -119,6 +124,7 @@ class Scene:
         formulation: str | None = None,
         advection: bool = True,
         particle_shifting: Mapping[str, float] | None = None,
+        transport_velocity: float | None = None,
         csf_threshold: float = DEFAULT_CSF_THRESHOLD,
         csf_balance: bool = True,
         laplace_gauge: bool = False,
@@ -157,6 +163,7 @@ class Scene:
         #: False: particles stay put (Eulerian SPH, creeping flow with a fixed interface only).
         self.advection = bool(advection)
         self.particle_shifting = parse_shifting(particle_shifting, self.advection)
+        self.transport_velocity = parse_transport_velocity(transport_velocity, self.advection)
         self.csf_threshold = _positive("csf_threshold", csf_threshold)
         self.csf_balance = _flag("csf_balance", csf_balance)
         self.laplace_gauge = _flag("laplace_gauge", laplace_gauge)

@@ -580,6 +580,7 @@ class DropMigrationParams(ValidationParams):
     t_end: float = param(4.0, "R^2/nu", "simulated time", gt=0)
     viscosity_ratio: float = param(1.0, "", "mu_drop / mu_outer", gt=0)
     conductivity_ratio: float = param(1.0, "", "k_drop / k_outer", gt=0)
+    transport_velocity: float | None = param(None, "", "beta of the transport-velocity formulation (Scene.transport_velocity; none: off)", gt=0.0, le=1.0)
 
     def reference(self, variant: str | None = None) -> dict[str, Any]:
         mu_d, k_d = self.mu * self.viscosity_ratio, self.k * self.conductivity_ratio
@@ -647,7 +648,8 @@ def run_drop_migration(resolution: int = 8, variant: str = "box6", threads: int 
     props = (D.rho, D.mu, D.k, D.cp)
     drop_props = (D.rho, D.mu * D.viscosity_ratio, D.k * D.conductivity_ratio, D.cp)
     scene = _migration_scene(dx, Lb, R, G, D.T_mid, {"outer": props, "drop": drop_props}, D.sigma_0, sigma_T,
-                             threads=threads, velocity_scale=abs(D.sigma_T) * G * R / D.mu, laplace_gauge=gauge)
+                             threads=threads, velocity_scale=abs(D.sigma_T) * G * R / D.mu, laplace_gauge=gauge,
+                             transport_velocity=D.transport_velocity)
     sim = _build(scene)
     core = sim.core
     nu = D.mu / D.rho
@@ -719,6 +721,7 @@ class MaBotheParams(ValidationParams):
     sigma_0: float = param(0.01, "N/m", "surface tension at T_mid", gt=0)
     T_mid: float = param(290.0, "K", "temperature at mid-height (T_ref)", gt=0)
     t_end: float = param(4.0, "R/U_ref", "simulated time", gt=0)
+    transport_velocity: float | None = param(None, "", "beta of the transport-velocity formulation (Scene.transport_velocity; none: off)", gt=0.0, le=1.0)
 
     def reference(self, variant: str | None = None) -> dict[str, Any]:
         U_ref = abs(self.sigma_T) * self.G * self.R / self.mu
@@ -749,7 +752,8 @@ def run_ma_bothe(resolution: int = 8, variant: str = "box8", threads: int = 0, t
     U_ref = abs(P.sigma_T) * G * R / P.mu
     fluids = {name: tuple(f * getattr(P, key) for key in ("rho", "mu", "k", "cp")) for name, f in (("outer", 1.0), ("drop", q))}
     scene = _migration_scene(dx, Lb, R, G, P.T_mid, fluids, P.sigma_0, P.sigma_T, threads=threads,
-                             velocity_scale=U_ref, length_scale=R, laplace_gauge="gauge" in flags)
+                             velocity_scale=U_ref, length_scale=R, laplace_gauge="gauge" in flags,
+                             transport_velocity=P.transport_velocity)
     sim = _build(scene)
     core = sim.core
     t_stop = P.t_end * R / U_ref

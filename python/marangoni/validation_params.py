@@ -207,11 +207,13 @@ CFL_LIMITS = ("all", "acoustic", "viscous", "force", "capillary", "thermal")
 class StepParams(ValidationParams):
     """The time-step knobs of the stability map (issue 23, ``marangoni.stability_map``): one
     limit's CFL factor (or all of them) times ``cfl_scale``, every fluid's sound speed (given,
-    or the Scene's default) times ``sound_speed_scale``.  At 1 and 1 the scene is untouched."""
+    or the Scene's default) times ``sound_speed_scale``, and the transport velocity's beta.  At
+    1, 1 and None the scene is untouched."""
 
     cfl_limit: str = param("all", "", "the limit whose CFL factor cfl_scale multiplies", choices=CFL_LIMITS)
     cfl_scale: float = param(1.0, "", "multiplier of the default CFL factor(s) (the engine allows up to 4 x)", ge=0.0625, le=4.0)
     sound_speed_scale: float = param(1.0, "", "multiplier of every fluid's sound speed", ge=0.125, le=8.0)
+    transport_velocity: float | None = param(None, "", "beta of the transport-velocity formulation (Scene.transport_velocity; none: off)", gt=0.0, le=1.0)
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -238,4 +240,8 @@ class StepParams(ValidationParams):
         if self.sound_speed_scale != 1.0:
             resolved = {f.name: f.sound_speed for f in resolved_fluids(scene, build(scene))}
             scene.fluids = [dataclasses.replace(f, sound_speed=resolved[f.name] * self.sound_speed_scale) for f in scene.fluids]
+        if self.transport_velocity is not None:
+            from .engine_config import parse_transport_velocity
+
+            scene.transport_velocity = parse_transport_velocity(self.transport_velocity, scene.advection)
         return scene

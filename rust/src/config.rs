@@ -256,6 +256,9 @@ pub struct Config<const D: usize> {
     pub advection: bool,
     /// Particle shifting after each drift (None: off, the default).
     pub particle_shifting: Option<ParticleShifting>,
+    /// β of the transport-velocity formulation (background pressure β ρ0 c0² in the advection
+    /// velocity only, [`crate::physics::transport`]); None: off, the default.
+    pub transport_velocity: Option<Real>,
     /// Worker threads (0: all cores).
     pub threads: usize,
     /// Verlet skin of the neighbour list as a fraction of the kernel support (0: rebuild
@@ -315,6 +318,7 @@ impl<const D: usize> Config<D> {
             density_diffusion: 0.0,
             advection: true,
             particle_shifting: None,
+            transport_velocity: None,
             threads: 0,
             neighbor_skin: 0.1,
             resort_every: 10,
@@ -407,6 +411,14 @@ impl<const D: usize> Config<D> {
         }
         if !(self.density_diffusion.is_finite() && (0.0..=1.0).contains(&self.density_diffusion)) {
             return Err(SphError::config("density_diffusion", self.density_diffusion, "a number in [0, 1] (δ of δ-SPH; 0.1 is usual)"));
+        }
+        if let Some(b) = self.transport_velocity {
+            if !(b.is_finite() && b > 0.0 && b <= 1.0) {
+                return Err(SphError::config("transport_velocity", b, "a number in (0, 1] (β of the background pressure β ρ0 c0² of the transport velocity) or None"));
+            }
+            if !self.advection {
+                return Err(SphError::config("transport_velocity", b, "None when advection is off (fixed particles are not transported)"));
+            }
         }
         if let Some(s) = self.particle_shifting {
             // Measured on Pendse–Esmaeeli k1: A_ρ = 1 stable, 2 unstable (the shift is an explicit

@@ -57,3 +57,18 @@ pub fn drift_density<const D: usize>(p: &mut Particles<D>, dt: Real, smoothing: 
             }
         });
 }
+
+/// Drift with the transport velocity ([`crate::physics::transport`]): first
+/// dv = ½dt a_b on fluid particles (zero elsewhere), ṽ = v + dv, then x += dt ṽ for fluid
+/// particles and dt v for buffer particles; v itself is unchanged.
+pub fn drift_transport<const D: usize>(p: &mut Particles<D>, dt: Real, domain: &Domain<D>) {
+    let half = 0.5 * dt;
+    p.dv_tvf.par_iter_mut().zip(p.a_tvf.par_iter()).zip(p.kind.par_iter()).with_min_len(MIN_ROWS).for_each(|((dv, ab), kind)| {
+        *dv = if *kind == Kind::Fluid { ab * half } else { crate::VecD::<D>::zeros() };
+    });
+    p.x.par_iter_mut().zip(p.v.par_iter()).zip(p.dv_tvf.par_iter()).zip(p.kind.par_iter()).with_min_len(MIN_ROWS).for_each(|(((x, v), dv), kind)| {
+        if kind.is_flowing() {
+            *x = domain.wrap(*x + (v + dv) * dt);
+        }
+    });
+}

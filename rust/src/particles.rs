@@ -286,6 +286,10 @@ particle_fields! {
     contact_angle0: Real = Real::NAN,
     /// dθ/dT of the contact-angle law [rad/K].
     contact_angle_dt: Real = 0.0,
+    /// Transport velocity: the background-pressure acceleration a_b of the current state.
+    a_tvf: VecD<D> = VecD::<D>::zeros(),
+    /// Transport velocity: ṽ − v of the last drift (½dt a_b).
+    dv_tvf: VecD<D> = VecD::<D>::zeros(),
 }
 
 impl<const D: usize> Particles<D> {

@@ -6,7 +6,8 @@ use crate::config::{Config, Formulation, KernelKind, ParticleShifting, Smoothing
 use crate::dim::{Dim, DimOps};
 use crate::eos::Tait;
 use crate::error::{Result, SphError};
-use crate::integrator::{drift, drift_density, kick};
+use crate::integrator::{drift, drift_density, drift_transport, kick};
+use crate::physics::transport::transport_terms;
 use crate::kernel::{CubicSpline, Kernel, WendlandC2};
 use crate::neighbors::{CellList, NeighborList};
 use crate::particles::{Kind, Particles};
@@ -293,6 +294,8 @@ pub struct Simulation<const D: usize> {
     initial_fluid_mass: Real,
     /// Net surface force the last rate pass removed (None: not balanced, see `Config::csf_balance`).
     surface_force_removed: Option<VecD<D>>,
+    /// v saved while the continuity sum takes the transport velocity (reused buffer).
+    scratch_v_transport: Vec<VecD<D>>,
 }
 
 impl<const D: usize> Simulation<D>
@@ -402,6 +405,7 @@ where
             mass_injected: 0.0,
             mass_removed: 0.0,
             initial_fluid_mass,
+            scratch_v_transport: Vec::new(),
         })
     }
 
@@ -712,7 +716,11 @@ where
         let t0 = Instant::now();
         kick(&mut self.p, 0.5 * dt);
         if self.cfg.advection {
-            drift(&mut self.p, dt, &self.cfg.domain);
+            if self.cfg.transport_velocity.is_some() {
+                drift_transport(&mut self.p, dt, &self.cfg.domain);
+            } else {
+                drift(&mut self.p, dt, &self.cfg.domain);
+            }
         }
         self.timings.record(Pass::Integrate, t0);
         if let (true, Some(coef)) = (self.cfg.advection, self.cfg.particle_shifting) {
@@ -792,7 +800,19 @@ where
         let t1 = Instant::now();
         match self.cfg.formulation {
             Formulation::Paper => {
+                // With the transport velocity the continuity sum takes ṽ = v + dv.
+                let transport = self.cfg.transport_velocity.is_some();
+                if transport {
+                    let mut saved = std::mem::take(&mut self.scratch_v_transport);
+                    saved.clone_from(&self.p.v);
+                    self.scratch_v_transport = saved;
+                    let p = &mut self.p;
+                    p.v.par_iter_mut().zip(p.dv_tvf.par_iter()).with_min_len(MIN_ROWS).for_each(|(v, dv)| *v += dv);
+                }
                 self.density_pass::<K>();
+                if transport {
+                    std::mem::swap(&mut self.p.v, &mut self.scratch_v_transport);
+                }
                 drift_density(&mut self.p, dt, self.cfg.smoothing);
             }
             Formulation::HuAdams2006 => self.number_density_pass::<K>(),
@@ -1018,6 +1038,11 @@ where
         self.p.dtemp = dtemp;
         if self.cfg.viscous_transpose {
             viscous_transpose::<K, D>(&self.ctx(), &mut a);
+        }
+        if let (Some(beta), true) = (self.cfg.transport_velocity, self.cfg.advection) {
+            let mut ab = std::mem::take(&mut self.p.a_tvf);
+            transport_terms::<K, D>(&self.ctx(), beta, &self.p.dv_tvf, &mut ab, &mut a);
+            self.p.a_tvf = ab;
         }
         self.timings.record(Pass::Momentum, t1);
         if let Some(it) = self.cfg.interfaces.first() {

@@ -350,3 +350,59 @@ fn a_t_end_below_1e_300_s_is_reached_in_one_landing_step() {
     assert_eq!(sim.time(), 1e-301);
     assert_eq!(sim.run_until(1e-301, 60.0).unwrap(), 0);
 }
+
+/// Relative spread (std / mean) of the fluid density: with the Hu & Adams number density, how
+/// unevenly the particles are spaced.
+fn density_spread(sim: &Simulation<2>) -> f64 {
+    let rho = &sim.particles().rho;
+    let n = rho.len() as f64;
+    let mean = rho.iter().sum::<f64>() / n;
+    (rho.iter().map(|r| (r - mean) * (r - mean)).sum::<f64>() / n).sqrt() / mean
+}
+
+#[test]
+fn the_transport_velocity_conserves_momentum_and_evens_out_the_spacing() {
+    use marangoni::config::Formulation;
+    let run = |transport: Option<f64>, form: Formulation| {
+        let sim = periodic_box(24, 0, SmoothingMode::Fixed);
+        let (mut cfg, p) = (sim.config().clone(), sim.particles().clone());
+        cfg.formulation = form;
+        cfg.transport_velocity = transport;
+        let mut sim = Simulation::new(cfg, p).unwrap();
+        let m0 = sim.momentum();
+        let scale: f64 = sim.particles().mass.iter().sum::<f64>() * 0.01;
+        for _ in 0..2 {
+            sim.step().unwrap();
+        }
+        let start = density_spread(&sim);
+        for _ in 0..200 {
+            sim.step().unwrap();
+        }
+        ((sim.momentum() - m0).norm() / scale, start, density_spread(&sim))
+    };
+    for form in [Formulation::Paper, Formulation::HuAdams2006] {
+        let (drift, _, _) = run(Some(0.1), form);
+        // a_b moves positions only, and the A-stress pair term is antisymmetric
+        assert!(drift < 1e-10, "{form:?}: momentum drift {drift:e} of m·U with the transport velocity");
+    }
+    // The background push relaxes the jittered box towards an even spacing faster than the
+    // pressure waves alone (measured over 200 steps: 8.7e-3 -> 1.2e-3 with, 2.2e-3 without).
+    let (_, start, with) = run(Some(0.1), Formulation::HuAdams2006);
+    let (_, _, without) = run(None, Formulation::HuAdams2006);
+    assert!(with < 0.25 * start && with < 0.75 * without, "density spread {start:e} -> {with:e} with, {without:e} without");
+}
+
+#[test]
+fn the_transport_velocity_is_checked() {
+    let sim = periodic_box(8, 0, SmoothingMode::Fixed);
+    for (beta, advection) in [(0.0, true), (1.5, true), (f64::NAN, true), (0.1, false)] {
+        let (mut cfg, p) = (sim.config().clone(), sim.particles().clone());
+        cfg.transport_velocity = Some(beta);
+        cfg.advection = advection;
+        match Simulation::new(cfg, p) {
+            Err(SphError::InvalidConfig { field, .. }) => assert_eq!(field, "transport_velocity"),
+            Err(e) => panic!("beta {beta}, advection {advection}: wrong error {e}"),
+            Ok(_) => panic!("beta {beta}, advection {advection}: accepted"),
+        }
+    }
+}

@@ -102,7 +102,7 @@ fn vec_d<const D: usize>(v: &[f64], field: &str) -> PyResult<VecD<D>> {
 fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     check_keys(
         c,
-        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled", "curvature_passes", "colour_passes", "csf_balance", "laplace_gauge", "viscous_transpose", "wetting_blend", "wetting_model", "neighbor_skin", "energy", "energy_terms", "advection", "buffers", "reserve", "fluid_bounds", "particle_shifting"],
+        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled", "curvature_passes", "colour_passes", "csf_balance", "laplace_gauge", "viscous_transpose", "wetting_blend", "wetting_model", "neighbor_skin", "energy", "energy_terms", "advection", "buffers", "reserve", "fluid_bounds", "particle_shifting", "transport_velocity"],
         "config.",
     )?;
     let dom: Bound<PyDict> = req(c, "domain", "config.")?;
@@ -229,6 +229,9 @@ fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     }
     if let Some(v) = opt(c, "advection", "config.")? {
         cfg.advection = v;
+    }
+    if let Some(b) = opt::<f64>(c, "transport_velocity", "config.")? {
+        cfg.transport_velocity = Some(b);
     }
     if let Some(ps) = opt::<Bound<PyDict>>(c, "particle_shifting", "config.")? {
         check_keys(&ps, &["density_gradient", "concentration"], "config.particle_shifting.")?;

@@ -18,6 +18,7 @@ pub mod packed;
 pub(crate) mod pairs;
 pub mod shifting;
 pub mod surface_tension;
+pub mod transport;
 pub mod viscosity;
 pub mod wetting;
 
