@@ -16,7 +16,7 @@ pytest.importorskip("marangoni._core")
 from marangoni import bench  # noqa: E402
 
 #: Passes only a scene with the matching model may enter.
-OPTIONAL = ("buffer_state", "walls", "wall_temperature", "contact_angle", "temperature", "shifting", "buffer_transfer")
+OPTIONAL = ("buffer_state", "walls", "wall_temperature", "contact_angle", "temperature", "shifting", "transport", "buffer_transfer")
 #: Passes of every two-phase step.
 ALWAYS = ("neighbors", "density", "eos", "colour", "colour_gradient", "curvature", "momentum", "surface_force", "time_step", "integrate")
 
@@ -51,7 +51,8 @@ def test_rate_passes_run_once_per_step_plus_the_initial_rates():
         ("two-phase-walls", ("walls",), ("wall_temperature", "contact_angle", "temperature")),
         ("thermocapillary", ("temperature",), ("walls", "wall_temperature", "contact_angle")),
         ("thermocapillary-walls", ("walls", "wall_temperature", "temperature"), ("contact_angle",)),
-        ("two-phase-shifting", ("shifting",), ("walls", "temperature")),
+        ("two-phase-shifting", ("shifting",), ("walls", "temperature", "transport")),
+        ("thermocapillary-transport", ("transport", "temperature"), ("walls", "shifting")),
         ("channel-buffers", ("buffer_state", "buffer_transfer", "walls"), ("colour", "curvature", "surface_force", "temperature")),
         ("channel", ("walls", "momentum"), ("buffer_state", "buffer_transfer", "colour", "colour_gradient", "surface_force")),
     ],
@@ -68,7 +69,7 @@ def test_stage_keys_are_sums_of_their_passes():
     t = core.timings()
     stages = {
         "neighbors": ("neighbors",),
-        "rates": ("density", "eos", "buffer_state", "walls", "momentum", "surface_force"),
+        "rates": ("density", "eos", "buffer_state", "walls", "momentum", "transport", "surface_force"),
         "interface": ("colour", "colour_gradient", "contact_angle", "curvature"),
         "energy": ("wall_temperature", "temperature"),
         "integrate": ("shifting", "buffer_transfer", "time_step", "integrate"),
@@ -125,10 +126,10 @@ def test_bench_cases_rejects_bad_input(capsys):
 
 def test_bench_cases_pass_split():
     r = bench.run_case("microchannel-coalescence", wall_s=0.05, warmup=1, threads=1)
-    # Case B needs every model but shifting: wetting walls, energy, an inlet and an outlet.
+    # Case B needs every model but shifting and the transport velocity: wetting walls, energy, an inlet and an outlet.
     for k in ("contact_angle", "wall_temperature", "temperature", "buffer_state", "buffer_transfer"):
         assert r["pass_calls"][k] == r["steps"], k
-    assert r["skipped"] == ["shifting"]
+    assert r["skipped"] == ["transport", "shifting"]
     assert "microchannel-coalescence/1t" in bench.format_passes([r])
 
 

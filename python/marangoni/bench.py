@@ -84,19 +84,21 @@ def single_phase(particles: int, threads: int) -> Simulation:
 
 
 def _drop_box(particles: int, threads: int, thermal: bool, walls: bool = False, wetting: bool = False,
-              formulation: str | None = None, smoothing: str = "fixed", shifting: bool = False) -> Simulation:
+              formulation: str | None = None, smoothing: str = "fixed", shifting: bool = False,
+              transport: bool = False) -> Simulation:
     """A drop of radius L/4 in a doubly periodic box (Hu & Adams formulation, CSF; with
     ``thermal`` also the energy equation, sigma(T) and the Marangoni stress in a linear
     temperature field): the step of issues 3 and 4 at ``particles`` particles.
 
     The other switches only add the model a scene may not need (issue 23, item 3): no-slip
     walls on the bottom and top (``wetting``: with a 90 degree contact angle), the paper's
-    formulation with fixed h or grad-h, particle shifting."""
+    formulation with fixed h or grad-h, particle shifting, the transport velocity."""
     side = max(12, round(math.sqrt(particles)))
     dx = 1.0 / side
     scene = Scene(dim=2, dx=dx, domain_min=(0.0, 0.0), domain_max=(1.0, 1.0), periodic=(True, not walls),
                   threads=threads, length_scale=0.25, formulation=formulation, smoothing=smoothing,
-                  particle_shifting={"density_gradient": 0.1} if shifting else None)
+                  particle_shifting={"density_gradient": 0.1} if shifting else None,
+                  transport_velocity=0.1 if transport else None)
     if walls:
         for wall_side in ("bottom", "top"):
             scene.add_wall(wall_side, contact_angle=90.0 if wetting else None)
@@ -167,6 +169,12 @@ def two_phase_shifting(particles: int, threads: int) -> Simulation:
     return _drop_box(particles, threads, thermal=False, shifting=True)
 
 
+@case("thermocapillary-transport")
+def thermocapillary_transport(particles: int, threads: int) -> Simulation:
+    """The thermocapillary drop with the transport velocity (beta = 0.1)."""
+    return _drop_box(particles, threads, thermal=True, transport=True)
+
+
 def _channel(particles: int, threads: int, buffers: bool) -> Simulation:
     """Water between no-slip walls moving at 1 % of the sound speed along x: periodic in x,
     or fed by an inlet on the left and drained by an outlet on the right (``buffers``)."""
@@ -206,6 +214,7 @@ SKIP_PAIRS = (
     ("thermocapillary", "thermocapillary-walls"),
     ("thermocapillary-walls", "thermocapillary-wetting"),
     ("two-phase", "two-phase-shifting"),
+    ("thermocapillary", "thermocapillary-transport"),
     ("two-phase-paper", "two-phase-grad-h"),
     ("channel", "channel-buffers"),
 )

@@ -90,6 +90,8 @@ pub enum Pass {
     Curvature,
     /// Pressure, viscous (and energy-equation) pair sums; Laplace gauge, viscous transpose.
     Momentum,
+    /// Transport-velocity background push and its extra stress (`Config::transport_velocity`).
+    Transport,
     /// CSF and Marangoni accelerations, their balance, and the wetting forces.
     SurfaceForce,
     /// T update from the gathered rate, then the temperature-dependent properties.
@@ -106,7 +108,7 @@ pub enum Pass {
 
 impl Pass {
     /// Every pass, in step order.
-    pub const ALL: [Pass; 17] = [
+    pub const ALL: [Pass; 18] = [
         Pass::Neighbors,
         Pass::Density,
         Pass::Eos,
@@ -118,6 +120,7 @@ impl Pass {
         Pass::ContactAngle,
         Pass::Curvature,
         Pass::Momentum,
+        Pass::Transport,
         Pass::SurfaceForce,
         Pass::Temperature,
         Pass::Shifting,
@@ -140,6 +143,7 @@ impl Pass {
             Pass::ContactAngle => "contact_angle",
             Pass::Curvature => "curvature",
             Pass::Momentum => "momentum",
+            Pass::Transport => "transport",
             Pass::SurfaceForce => "surface_force",
             Pass::Temperature => "temperature",
             Pass::Shifting => "shifting",
@@ -153,7 +157,7 @@ impl Pass {
     pub fn stage(self) -> &'static str {
         match self {
             Pass::Neighbors => "neighbors",
-            Pass::Density | Pass::Eos | Pass::BufferState | Pass::Walls | Pass::Momentum | Pass::SurfaceForce => "rates",
+            Pass::Density | Pass::Eos | Pass::BufferState | Pass::Walls | Pass::Momentum | Pass::Transport | Pass::SurfaceForce => "rates",
             Pass::Colour | Pass::ColourGradient | Pass::ContactAngle | Pass::Curvature => "interface",
             Pass::WallTemperature | Pass::Temperature => "energy",
             Pass::Shifting | Pass::BufferTransfer | Pass::TimeStep | Pass::Integrate => "integrate",
@@ -1039,12 +1043,14 @@ where
         if self.cfg.viscous_transpose {
             viscous_transpose::<K, D>(&self.ctx(), &mut a);
         }
+        self.timings.record(Pass::Momentum, t1);
         if let (Some(beta), true) = (self.cfg.transport_velocity, self.cfg.advection) {
+            let t = Instant::now();
             let mut ab = std::mem::take(&mut self.p.a_tvf);
             transport_terms::<K, D>(&self.ctx(), beta, &self.p.dv_tvf, &mut ab, &mut a);
             self.p.a_tvf = ab;
+            self.timings.record(Pass::Transport, t);
         }
-        self.timings.record(Pass::Momentum, t1);
         if let Some(it) = self.cfg.interfaces.first() {
             let t = Instant::now();
             let mut a_s = std::mem::take(&mut self.p.a_surface);
