@@ -469,6 +469,12 @@ _KERNEL_SHAPES = {
 }
 
 
+def _kernel_w(r: np.ndarray, h: float, dim: int = 2, kernel: str = "cubic_spline") -> np.ndarray:
+    """The engine's kernel W(r, h) (``kernel``: cubic_spline or wendland_c2; 2D or 3D)."""
+    f, _, norms = _KERNEL_SHAPES[kernel]
+    return norms[dim] / h**dim * f(np.asarray(r) / h)
+
+
 def arrangement_isotropy(position: Any, kind: Any, *, h: float, mass: Any, density: Any, phase: Any = None,
                          kernel: str = "cubic_spline", periodic: Sequence[bool] | None = None,
                          box_min: Any = None, box_max: Any = None) -> dict[str, float]:

@@ -17,6 +17,7 @@ from typing import Any, Callable, ClassVar
 
 import numpy as np
 
+from .diagnostics import _kernel_w
 from .errors import InstabilityError
 from .scene import OUTLET_MODES, Box, Disk, Fluid, Polar, Scene
 from .validation_params import ParameterError, StepParams, ValidationParams, param
@@ -586,12 +587,6 @@ def laplace_jump(core: Any, drop_phase: int, radius: float, length: float = 1.0)
     return float(pr[inside].mean() - pr[outside].mean())
 
 
-def _cubic_w2d(r: np.ndarray, h: float) -> np.ndarray:
-    q = r / h
-    w = np.where(q < 1, 1 - 1.5 * q**2 + 0.75 * q**3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
-    return w * 10.0 / (7.0 * np.pi * h * h)
-
-
 def interface_radii(pos: np.ndarray, is_drop: np.ndarray, center: np.ndarray, h: float, length: float,
                     r_lo: float, r_hi: float, n_theta: int = 72) -> np.ndarray:
     """Radius of the 0.5 iso-line of the Shepard-interpolated phase indicator along
@@ -605,7 +600,7 @@ def interface_radii(pos: np.ndarray, is_drop: np.ndarray, center: np.ndarray, h:
         near = np.abs(rel @ np.array([-math.sin(th), math.cos(th)])) < 2 * h
         near &= (rel @ np.array([math.cos(th), math.sin(th)])) > r_lo - 2 * h
         d = np.linalg.norm(pts[:, None, :] - rel[None, near, :], axis=2)
-        w = _cubic_w2d(d, h)
+        w = _kernel_w(d, h)
         c = (w @ ind[near]) / np.maximum(w.sum(axis=1), 1e-300)
         below = np.flatnonzero(c < 0.5)
         if len(below) == 0 or below[0] == 0:
