@@ -105,6 +105,18 @@ def test_viscous_transpose_key_reaches_the_config_and_round_trips():
         mg.Scene(dim=2, dx=0.1, domain_min=[0, 0], domain_max=[1, 1], viscous_transpose=1)
 
 
+def test_transport_velocity_key_reaches_the_config_and_round_trips():
+    text, _ = insert_after(BASE, "velocity_scale = 1.0", "transport_velocity = 0.3")
+    scene, _ = load_case_text(text, "t.toml")
+    assert scene.transport_velocity == 0.3
+    assert scene.arrays()[0]["transport_velocity"] == 0.3
+    assert load_case_text(scene_to_toml(scene), "w.toml")[0].transport_velocity == 0.3
+    assert load_case_text(BASE, "b.toml")[0].transport_velocity is None
+    for bad in ("0.0", "1.5", "true"):
+        with pytest.raises(CaseError, match="transport_velocity"):
+            load_case_text(replace_line(text, "transport_velocity", f"transport_velocity = {bad}"), "c.toml")
+
+
 def test_shipped_cases_parse_and_are_small():
     names = dict(list_cases())
     assert {"poiseuille", "hydrostatic"} <= set(names)

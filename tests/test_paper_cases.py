@@ -73,12 +73,29 @@ def test_the_drop_migrates_towards_the_hot_wall_with_a_rising_velocity(migration
     assert 0.2 < u2 / s["U_2D"] < 5.0
 
 
+def test_the_drops_interface_stays_whole_through_the_start_up(migration):
+    # an immiscible drop keeps its particles: with the case's transport velocity 0-4 stray
+    # particles over 0.2 s at R/dx = 6 (without it 10-16 from t = 0.1 s on, 20-38 at R/dx = 10:
+    # docs/paper-cases.md); the bound is half the breakdown warning's 0.5 %
+    fluid = np.count_nonzero(np.asarray(migration.frame(0)["kind"]) == 0)
+    assert np.max(migration.diagnostics["stray_particles"]) <= 0.0025 * fluid
+
+
 def test_the_surface_tension_gradient_is_symmetric_about_the_migration_axis(migration):
     g = paper.interface_tension_gradient(migration.frame(-1), migration.meta["dimensionless"])
     assert g["symmetry_error"] < 0.10
     # sigma falls towards the hot pole on both sides (sigma_T < 0): a net pull to +y
     side = (np.abs(g["angle_deg"]) > 45) & (np.abs(g["angle_deg"]) < 135)
     assert np.mean(g["towards_hot"][side]) < 0
+
+
+def test_the_pole_temperature_difference_starts_at_the_far_field_one(migration):
+    # the start is the linear profile, so the poles differ by G 2R (sampled over 0.2 R discs);
+    # the fall of this ratio below 1 is what ends the velocity's rise (docs/paper-cases.md)
+    p = paper.pole_temperature_difference(migration)
+    assert len(p["time"]) == len(migration.times)
+    assert p["ratio"][0] == pytest.approx(1.0, abs=0.02)
+    assert np.all(p["ratio"] < 1.1)
 
 
 def test_the_migration_figures_come_from_the_run_file(migration, tmp_path):

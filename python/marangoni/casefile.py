@@ -30,6 +30,8 @@ A case file holds one scene and its run options, in SI units::
     curvature_passes = 3     # across-band curvature sweeps before the CSF force (0 = eq 16 as
                              # printed; default 3 above density ratio 10, else 0)
     colour_passes = 2        # further Shepard sweeps of the colour before the CSF normal
+    transport_velocity = 0.3 # beta in (0, 1] of the transport velocity (Adami, Hu & Adams 2013):
+                             # background pressure beta rho0 c0^2 in the advection only (default off)
     length_scale = 2.5e-4    # drop radius R [m] for the default sound speed with an interface
                              # (default: the smallest disk radius among the regions)
 
@@ -339,7 +341,7 @@ class _Reader:
 SIMULATION_KEYS = (
     "dim", "dx", "t_end", "output_every", "scheme", "h_factor", "kernel", "smoothing", "artificial_viscosity",
     "density_diffusion", "velocity_scale", "hydrostatic", "wall_layers", "wall_slip", "threads", "dt", "dt_override", "cfl", "max_wall_s",
-    "formulation", "csf_threshold", "csf_balance", "laplace_gauge", "viscous_transpose", "curvature_passes", "colour_passes", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
+    "formulation", "csf_threshold", "csf_balance", "laplace_gauge", "viscous_transpose", "curvature_passes", "colour_passes", "transport_velocity", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
     *CASE_SIMULATION_KEYS,
 )
 DOMAIN_KEYS = ("min", "max", "periodic", "gravity")
@@ -496,6 +498,8 @@ def _parse(text: str, path: str, variant: str | None = None, resolution: float |
         kw["curvature_passes"] = rd.number(S, None, ["curvature_passes"], sim["curvature_passes"], lo=0, hi=10, integer=True)
     if "colour_passes" in sim:
         kw["colour_passes"] = rd.number(S, None, ["colour_passes"], sim["colour_passes"], lo=0, hi=10, integer=True)
+    if "transport_velocity" in sim:
+        kw["transport_velocity"] = num("transport_velocity", lo=0.0, lo_open=True, hi=1.0)
     if "wetting_model" in sim:
         kw["wetting_model"] = rd.choice(S, None, ["wetting_model"], sim["wetting_model"], list(WETTING_MODELS))
     if "wetting_blend" in sim:

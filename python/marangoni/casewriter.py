@@ -83,6 +83,7 @@ def scene_dict(scene: Any, strict: bool = True) -> dict[str, Any]:
         "viscous_transpose": scene.viscous_transpose,
         "curvature_passes": scene.curvature_passes,
         "colour_passes": scene.colour_passes,
+        "transport_velocity": scene.transport_velocity,
         "wetting_blend": scene.wetting_blend,
         "wetting_model": scene.wetting_model,
         "length_scale": scene.length_scale,
@@ -166,6 +167,8 @@ def scene_to_toml(scene: Any, run_options: dict[str, Any] | None = None) -> str:
         sim["curvature_passes"] = d["curvature_passes"]
     if d.get("colour_passes") is not None:
         sim["colour_passes"] = d["colour_passes"]
+    if d.get("transport_velocity") is not None:
+        sim["transport_velocity"] = d["transport_velocity"]
     if any(w.get("contact_angle") for w in d["walls"]):
         sim["wetting_model"] = d["wetting_model"]
         sim["wetting_blend"] = d["wetting_blend"]

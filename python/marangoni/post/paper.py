@@ -19,7 +19,7 @@ import numpy as np
 
 from .plot import plot_frame, plot_outputs, plt
 
-__all__ = ["migration_summary", "interface_tension_gradient", "save_migration_figures",
+__all__ = ["migration_summary", "pole_temperature_difference", "interface_tension_gradient", "save_migration_figures",
            "coalescence_summary", "save_coalescence_figures", "paper_figures", "plot_run"]
 
 
@@ -51,6 +51,49 @@ def migration_summary(run: Any) -> dict[str, Any]:
     if g.get("U_2D"):
         out["peak_over_U_2D"] = out["peak_velocity"] / g["U_2D"]
     return out
+
+
+def pole_temperature_difference(run: Any, phase: int | None = None, radius_frac: float = 0.2) -> dict[str, np.ndarray]:
+    """Temperature difference between the drop's hot and cold poles in every stored frame,
+    and its ratio to the far-field difference G 2R across the drop (G = the run's imposed
+    |grad T|, the migration axis +y).
+
+    The Marangoni pull scales with this difference: a drop at large Ma carries cold fluid to
+    its front, so the ratio falls below 1 while the far field stays linear, the "temperature
+    difference decrease" behind the paper's velocity peak (§III.A, Fig. 4). Each pole's
+    temperature is the mean over fluid particles of both phases within ``radius_frac`` R of
+    c ± R e_y, c the drop's tracked centroid and R the radius of its area."""
+    g = _groups(run)
+    did, d = _main_drop(run)
+    phase = int(d.get("phase", 1)) if phase is None else phase
+    G = float(g.get("gradient") or 0.0)
+    t_d = np.asarray(d["time"], float)
+    times, dT, R_last = [], [], math.nan
+    for k, t in enumerate(run.times):
+        if not len(t_d) or np.min(np.abs(t_d - t)) > 1e-12:
+            continue
+        frame = run.frame(k)
+        if "temperature" not in frame:
+            raise ValueError(f"{run.path}: the run stores no temperature")
+        j = int(np.argmin(np.abs(t_d - t)))
+        c = np.asarray(d["centroid"], float)[j]
+        x = np.asarray(frame["position"], float)
+        fluid = np.asarray(frame["kind"]) == 0
+        n_drop = np.count_nonzero(fluid & (np.asarray(frame["phase"]) == phase))
+        vol = np.median(np.asarray(frame["mass"], float)[fluid] / np.asarray(frame["density"], float)[fluid])
+        R = math.sqrt(n_drop * vol / math.pi) if x.shape[1] == 2 else (3.0 * n_drop * vol / (4.0 * math.pi)) ** (1 / 3)
+        T = np.asarray(frame["temperature"], float)
+        e = np.zeros(x.shape[1])
+        e[1] = 1.0
+        pole = [T[fluid & (np.linalg.norm(x - (c + s * R * e), axis=1) < radius_frac * R)] for s in (1.0, -1.0)]
+        if min(len(p) for p in pole) == 0:
+            continue
+        times.append(float(t))
+        dT.append(float(np.mean(pole[0]) - np.mean(pole[1])))
+        R_last = R
+    times_a, dT_a = np.asarray(times), np.asarray(dT)
+    ratio = dT_a / (G * 2.0 * R_last) if G > 0 and len(dT_a) else np.full_like(dT_a, np.nan)
+    return {"time": times_a, "dT": dT_a, "ratio": ratio}
 
 
 def _drop_interface(frame: Any, phase: int, delta_frac: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
@@ -105,11 +148,17 @@ def interface_tension_gradient(frame: Any, groups: dict[str, Any], phase: int = 
             "temperature": Tb, "radius": R, "centre": c, "symmetry_error": sym, "time": float(frame.time)}
 
 
-def _gridded(frame: Any, box: tuple[np.ndarray, np.ndarray], n: int, ref: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Fluid velocity (minus ``ref``) averaged on an n x m grid of cells over ``box``."""
-    pos = np.asarray(frame["position"], float)
-    vel = np.asarray(frame["velocity"], float) - ref
-    fluid = np.asarray(frame["kind"]) == 0
+def _gridded(frame: Any, box: tuple[np.ndarray, np.ndarray], n: int, ref: np.ndarray,
+             origin: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
+    """Fluid velocity (minus ``ref``) averaged on an n x m grid of cells over ``box``; a list of
+    frames (with one ``ref`` and one ``origin`` each) is averaged over all of them, positions
+    taken relative to each frame's ``origin``."""
+    frames = frame if isinstance(frame, list) else [frame]
+    refs = ref if isinstance(frame, list) else [ref]
+    origins = origin if isinstance(frame, list) and origin is not None else [np.zeros(2)] * len(frames)
+    pos = np.concatenate([np.asarray(f["position"], float) - o for f, o in zip(frames, origins)])
+    vel = np.concatenate([np.asarray(f["velocity"], float) - r for f, r in zip(frames, refs)])
+    fluid = np.concatenate([np.asarray(f["kind"]) == 0 for f in frames])
     lo, hi = box
     nx = n
     ny = max(int(round(n * (hi[1] - lo[1]) / (hi[0] - lo[0]))), 2)
@@ -141,8 +190,8 @@ def _names(run: Any) -> list[str] | None:
 
 
 def _vectors(ax: Any, frame: Any, box: tuple[np.ndarray, np.ndarray], n: int, ref: np.ndarray,
-             streamlines: bool = False, phase_outline: int | None = None) -> None:
-    xs, ys, u, w, cnt = _gridded(frame, box, n, ref)
+             streamlines: bool = False, phase_outline: int | None = None, origin: Any = None) -> None:
+    xs, ys, u, w, cnt = _gridded(frame, box, n, ref, origin)
     full = cnt > 0
     ax.quiver(*np.meshgrid(xs, ys), np.where(full, u, np.nan), np.where(full, w, np.nan), color="k",
               angles="xy", scale_units="xy", pivot="mid", width=0.003)
@@ -150,8 +199,9 @@ def _vectors(ax: Any, frame: Any, box: tuple[np.ndarray, np.ndarray], n: int, re
         ax.streamplot(xs, ys, np.where(full, u, 0.0), np.where(full, w, 0.0), color="tab:blue", density=1.2,
                       linewidth=0.7, arrowsize=0.7)
     if phase_outline is not None:
-        pos = np.asarray(frame["position"], float)
-        sel = (np.asarray(frame["kind"]) == 0) & (np.asarray(frame["phase"]) == phase_outline)
+        last = frame[-1] if isinstance(frame, list) else frame
+        pos = np.asarray(last["position"], float) - (origin[-1] if isinstance(frame, list) else 0.0)
+        sel = (np.asarray(last["kind"]) == 0) & (np.asarray(last["phase"]) == phase_outline)
         ax.scatter(pos[sel, 0], pos[sel, 1], s=2, c="tab:red", alpha=0.25, linewidths=0)
     ax.set_aspect("equal")
     ax.set_xlim(box[0][0], box[1][0])
@@ -160,9 +210,10 @@ def _vectors(ax: Any, frame: Any, box: tuple[np.ndarray, np.ndarray], n: int, re
     ax.set_ylabel("y [m]")
 
 
-def save_migration_figures(run: Any, target: Path, fig2_time: float = 4.0) -> list[Path]:
-    """Figs 2-4 analogues of a drop-migration run: ``<run>_fig2_velocity.png`` (velocity
-    vectors and streamlines in the drop's frame near ``fig2_time``, or the last frame),
+def save_migration_figures(run: Any, target: Path, fig2_time: float = 4.0, fig2_window: float = 0.5) -> list[Path]:
+    """Figs 2-4 analogues of a drop-migration run: ``<run>_fig2_velocity.png`` (lab-frame
+    velocity vectors near ``fig2_time``, or the last frame, and drop-frame streamlines averaged
+    over the frames of the ``fig2_window`` seconds before it),
     ``<run>_fig3_tension_gradient.png``, ``<run>_fig4_migration.png`` (velocity against time
     beside the 2D YGB line, and the temperature field)."""
     g = _groups(run)
@@ -184,22 +235,38 @@ def save_migration_figures(run: Any, target: Path, fig2_time: float = 4.0) -> li
     fig, axs = plt.subplots(1, 2, figsize=(11, 5))
     _vectors(axs[0], frame, box, 20, np.zeros(2), phase_outline=phase)
     axs[0].set_title(f"lab frame, t = {frame.time:.3g} s")
-    _vectors(axs[1], frame, box, 28, v_drop, streamlines=True, phase_outline=phase)
-    axs[1].set_title(f"drop frame (v - {v_drop[1]:.3g} m/s e_y): streamlines")
+    # The drop-frame flow is quasi-steady over a few frames and the particle-scale noise is not,
+    # so the streamlines average the frames of the last fig2_window seconds, centred on the drop.
+    window = [j for j in range(len(run.times)) if frame.time - fig2_window - 1e-12 <= run.times[j] <= frame.time]
+    rows = [int(np.argmin(np.abs(dt_d - run.times[j]))) for j in window]
+    centres = [np.asarray(d["centroid"], float)[r] for r in rows]
+    refs = [np.asarray(d["velocity"], float)[r] for r in rows]
+    _vectors(axs[1], [run.frame(j) for j in window], (box[0] - c, box[1] - c), 20, refs, streamlines=True,
+             phase_outline=phase, origin=centres)
+    for axis in (axs[1].xaxis, axs[1].yaxis):
+        axis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{v / R:.3g}"))
+    axs[1].set_xlabel("(x - x_drop) / R")
+    axs[1].set_ylabel("(y - y_drop) / R")
+    axs[1].set_title(f"drop frame, mean of {len(window)} frames over t = {run.times[window[0]]:.3g}-{frame.time:.3g} s")
     fig.suptitle("Fig. 2 analogue: velocity in and around the drop")
     fig.tight_layout()
     written.append(target / f"{stem}_fig2_velocity.png")
     fig.savefig(written[-1], dpi=120)
     plt.close(fig)
 
-    tg = interface_tension_gradient(frame, g, phase=phase)
+    # the same window as the streamlines: the band's temperature noise is per frame
+    tgs = [interface_tension_gradient(run.frame(j), g, phase=phase, bins=18) for j in window]
+    toward = np.mean([t["towards_hot"] for t in tgs], axis=0)
+    scale = float(np.mean(np.abs(toward)))
+    asym = float(np.mean(np.abs(toward - toward[::-1])) / scale) if scale > 0 else math.nan
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.plot(tg["angle_deg"], tg["towards_hot"], "o-", ms=3, label="d sigma / ds, cold -> hot pole")
-    ax.plot(-tg["angle_deg"], tg["towards_hot"], "--", lw=0.8, label="mirrored about the y axis")
+    ax.plot(tgs[0]["angle_deg"], toward, "o-", ms=3, label="d sigma / ds, cold -> hot pole")
+    ax.plot(-tgs[0]["angle_deg"], toward, "--", lw=0.8, label="mirrored about the y axis")
     ax.axhline(0.0, color="0.6", lw=0.6)
     ax.set_xlabel("polar angle from the +y (hot) pole [deg]")
     ax.set_ylabel("surface-tension gradient [N/m^2]")
-    ax.set_title(f"Fig. 3 analogue, t = {tg['time']:.3g} s: asymmetry {100 * tg['symmetry_error']:.1f} %")
+    ax.set_title(f"Fig. 3 analogue, mean of {len(tgs)} frames over t = {run.times[window[0]]:.3g}-{frame.time:.3g} s:"
+                 f" asymmetry {100 * asym:.1f} %", fontsize=10)
     ax.legend(frameon=False, fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -219,6 +286,14 @@ def save_migration_figures(run: Any, target: Path, fig2_time: float = 4.0) -> li
     ax.set_title("Fig. 4 analogue: migration velocity")
     ax.legend(frameon=False, fontsize=8)
     ax.grid(alpha=0.3)
+    if "temperature" in run.frame(-1) and g.get("gradient"):
+        pt = pole_temperature_difference(run, phase=phase)
+        tw = ax.twinx()
+        tw.plot(pt["time"], pt["ratio"], "-", color="tab:green", lw=1.2)
+        tw.set_ylabel("pole temperature difference / (G 2R)", color="tab:green")
+        tw.set_ylim(0.0, 1.1)
+        ax.set_zorder(tw.get_zorder() + 1)
+        ax.patch.set_visible(False)
     plot_frame(run.frame(-1), axs[1], field="temperature", cmap="coolwarm")
     fig.tight_layout()
     written.append(target / f"{stem}_fig4_migration.png")

@@ -32,7 +32,8 @@ _LABELS = {
 def frame_dx(frame: Mapping[str, np.ndarray]) -> float:
     """Particle spacing estimated from mass and density: dx = (m / rho)^(1/D)."""
     d = frame["position"].shape[1]
-    vol = np.asarray(frame["mass"], float) / np.asarray(frame["density"], float)
+    with np.errstate(divide="ignore", invalid="ignore"):  # reserve slots carry rho = 0
+        vol = np.asarray(frame["mass"], float) / np.asarray(frame["density"], float)
     vol = vol[np.isfinite(vol) & (vol > 0)]
     return float(np.median(vol) ** (1.0 / d)) if len(vol) else 1.0
 
