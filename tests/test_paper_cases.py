@@ -105,6 +105,27 @@ def test_the_migration_figures_come_from_the_run_file(migration, tmp_path):
     assert {f"{stem}_fig2_velocity.png", f"{stem}_fig3_tension_gradient.png", f"{stem}_fig4_migration.png"} <= names
 
 
+@pytest.mark.slow
+def test_the_migration_velocity_peaks_and_falls_with_the_pole_temperature_difference(tmp_path):
+    # R/dx = 10 to t = 2 s (~7 min on one core; docs/paper-cases.md, Fig. 4): measured 0.99 U_2D
+    # over 0.5-1 s, 0.60 over 1.5-2 s, the pole ratio 0.41 at 2 s with the far field linear
+    run = _run("droplet-migration", tmp_path, 10, 2.0, 0.05)
+    s = paper.migration_summary(run)
+    t, y = s["time"], s["centroid_y"]
+
+    def mean_velocity(a, b):
+        i, j = int(np.argmin(np.abs(t - a))), int(np.argmin(np.abs(t - b)))
+        return (y[j] - y[i]) / (t[j] - t[i])
+
+    early, late = mean_velocity(0.5, 1.0), mean_velocity(1.5, 2.0)
+    assert 0.8 < early / s["U_2D"] < 1.25  # the creeping-flow scale, met at Re = 34 within 25 %
+    assert late < 0.8 * early  # it falls
+    p = paper.pole_temperature_difference(run)
+    assert p["ratio"][0] == pytest.approx(1.0, abs=0.02) and p["ratio"][-1] < 0.6  # and so does the drive
+    fluid = np.count_nonzero(np.asarray(run.frame(0)["kind"]) == 0)
+    assert np.max(run.diagnostics["stray_particles"]) <= 0.0025 * fluid
+
+
 @pytest.fixture(scope="module")
 def channel(tmp_path_factory):
     # R/dx = 5, 1 ms (~1 700 steps each): far from the contact (0.4-0.6 s in the paper,
