@@ -362,7 +362,7 @@ def wall_crossings(run: Any) -> int:
 def save_coalescence_figures(run: Any, target: Path, times: tuple[float, ...] = (0.0, 0.6, 1.2, 1.6)) -> list[Path]:
     """Figs 5-8 analogues: ``<run>_snapshots.png`` (particles by phase and by temperature at
     ``times``, or at evenly spaced frames of a shorter run) and ``<run>_vectors.png`` (velocity
-    vectors at the first contact, or mid-run without one, and at the end)."""
+    vectors at the first contact or coalescence, or mid-run without one, and at the end)."""
     stem = run.path.stem
     names = _names(run)
     written = []
@@ -381,10 +381,11 @@ def save_coalescence_figures(run: Any, target: Path, times: tuple[float, ...] = 
     fig.savefig(written[-1], dpi=110)
     plt.close(fig)
 
-    contact = next((e for e in run.events if e.kind == "contact"), None)
+    # drops that touch and merge between two outputs leave a coalescence without a contact
+    contact = next((e for e in run.events if e.kind in ("contact", "coalescence")), None)
     t_first = contact.time if contact is not None else 0.5 * span
     fig, axs = plt.subplots(1, 2, figsize=(12, 3.6))
-    for ax, t, label in ((axs[0], t_first, "first contact" if contact is not None else "mid-run (no contact)"),
+    for ax, t, label in ((axs[0], t_first, f"first {contact.kind}" if contact is not None else "mid-run (no contact)"),
                          (axs[1], span, "end")):
         fr = run.frame(_nearest_frame(run, t))
         _vectors(ax, fr, _fluid_box(fr), 44, np.zeros(2), phase_outline=1)
