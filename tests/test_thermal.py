@@ -46,6 +46,9 @@ def test_poiseuille_alias_and_table_shorthand():
     ({"law": "linear", "value": 1.0, "slope": 0.0}, "T_ref: missing"),
     ({"law": "constant", "value": 1.0, "slope": 2.0}, "unknown key"),
     ({"law": "table", "T": [2, 1], "values": [1, 2]}, "strictly increasing"),
+    ({"law": "table", "T": [1, 2], "values": [1, {"a": 1}]}, r"values\[1\] = \{'a': 1\}: must be a number"),
+    ({"law": "table", "T": [1, True], "values": [1, 2]}, r"T\[1\] = True: must be a number"),
+    ({"law": "linear", "value": "1e-3", "slope": 0.0, "T_ref": 293.0}, "value = '1e-3': must be a number"),
     ({"law": "paper_viscosity", "mu0": -1.0}, "> 0"),
 ])
 def test_bad_laws_are_refused(d, words):

@@ -75,7 +75,7 @@ class Law:
 
 
 def _num(name: str, v: Any) -> float:
-    if isinstance(v, bool):
+    if isinstance(v, (bool, str, bytes)):  # float() would take "1000" and True
         raise ValueError(f"{name} = {v!r}: must be a number")
     try:
         x = float(v)
@@ -125,8 +125,11 @@ class Table(Law):
     law = "table"
 
     def __init__(self, T: Sequence[float], values: Sequence[float]) -> None:
-        t = np.asarray(T, dtype=float)
-        v = np.asarray(values, dtype=float)
+        # element by element, so that a string, a boolean or a table inside a list is named
+        t, v = ([_num(f"table: {n}[{k}]", x) for k, x in enumerate(seq)] if isinstance(seq, (list, tuple)) else seq
+                for n, seq in (("T", T), ("values", values)))
+        t = np.asarray(t, dtype=float)
+        v = np.asarray(v, dtype=float)
         if t.ndim != 1 or v.shape != t.shape or len(t) < 1:
             raise ValueError(f"table: T = {list(np.ravel(t))!r} and values = {list(np.ravel(v))!r}: must be two lists of the same length >= 1")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
