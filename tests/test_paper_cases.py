@@ -75,7 +75,7 @@ def test_the_drop_migrates_towards_the_hot_wall_with_a_rising_velocity(migration
 
 def test_the_drops_interface_stays_whole_through_the_start_up(migration):
     # an immiscible drop keeps its particles: with the case's transport velocity 0-4 stray
-    # particles over 0.2 s at R/dx = 6 (without it 10-16 from t = 0.1 s on, 20-38 at R/dx = 10:
+    # particles over 0.2 s at R/dx = 6 (without it 10-16 from t = 0.1 s on, 18-38 at R/dx = 10:
     # docs/paper-cases.md); the bound is half the breakdown warning's 0.5 %
     fluid = np.count_nonzero(np.asarray(migration.frame(0)["kind"]) == 0)
     assert np.max(migration.diagnostics["stray_particles"]) <= 0.0025 * fluid

@@ -126,10 +126,12 @@ class Table(Law):
 
     def __init__(self, T: Sequence[float], values: Sequence[float]) -> None:
         # element by element, so that a string, a boolean or a table inside a list is named
-        t, v = ([_num(f"table: {n}[{k}]", x) for k, x in enumerate(seq)] if isinstance(seq, (list, tuple)) else seq
-                for n, seq in (("T", T), ("values", values)))
-        t = np.asarray(t, dtype=float)
-        v = np.asarray(v, dtype=float)
+        def column(name: str, seq: Any) -> np.ndarray:
+            if isinstance(seq, (list, tuple)):
+                seq = [_num(f"table: {name}[{k}]", x) for k, x in enumerate(seq)]
+            return np.asarray(seq, dtype=float)
+
+        t, v = column("T", T), column("values", values)
         if t.ndim != 1 or v.shape != t.shape or len(t) < 1:
             raise ValueError(f"table: T = {list(np.ravel(t))!r} and values = {list(np.ravel(v))!r}: must be two lists of the same length >= 1")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
