@@ -53,7 +53,7 @@ def migration_summary(run: Any) -> dict[str, Any]:
     return out
 
 
-def pole_temperature_difference(run: Any, phase: int | None = None, radius_frac: float = 0.2) -> dict[str, np.ndarray]:
+def pole_temperature_difference(run: Any, radius_frac: float = 0.2) -> dict[str, np.ndarray]:
     """Temperature difference between the drop's hot and cold poles in every stored frame,
     and its ratio to the far-field difference G 2R across the drop (G = the run's imposed
     |grad T|, the migration axis +y).
@@ -62,10 +62,9 @@ def pole_temperature_difference(run: Any, phase: int | None = None, radius_frac:
     its front, so the ratio falls below 1 while the far field stays linear, the "temperature
     difference decrease" behind the paper's velocity peak (§III.A, Fig. 4). Each pole's
     temperature is the mean over fluid particles of both phases within ``radius_frac`` R of
-    c ± R e_y, c the drop's tracked centroid and R the radius of its area."""
+    c ± R e_y, c and R the drop's tracked centroid and equivalent radius."""
     g = _groups(run)
-    did, d = _main_drop(run)
-    phase = int(d.get("phase", 1)) if phase is None else phase
+    _, d = _main_drop(run)
     G = float(g.get("gradient") or 0.0)
     t_d = np.asarray(d["time"], float)
     times, dT, R_last = [], [], math.nan
@@ -77,11 +76,9 @@ def pole_temperature_difference(run: Any, phase: int | None = None, radius_frac:
             raise ValueError(f"{run.path}: the run stores no temperature")
         j = int(np.argmin(np.abs(t_d - t)))
         c = np.asarray(d["centroid"], float)[j]
+        R = float(np.asarray(d["radius"], float)[j])
         x = np.asarray(frame["position"], float)
         fluid = np.asarray(frame["kind"]) == 0
-        n_drop = np.count_nonzero(fluid & (np.asarray(frame["phase"]) == phase))
-        vol = np.median(np.asarray(frame["mass"], float)[fluid] / np.asarray(frame["density"], float)[fluid])
-        R = math.sqrt(n_drop * vol / math.pi) if x.shape[1] == 2 else (3.0 * n_drop * vol / (4.0 * math.pi)) ** (1 / 3)
         T = np.asarray(frame["temperature"], float)
         e = np.zeros(x.shape[1])
         e[1] = 1.0
@@ -241,7 +238,8 @@ def save_migration_figures(run: Any, target: Path, fig2_time: float = 4.0, fig2_
     rows = [int(np.argmin(np.abs(dt_d - run.times[j]))) for j in window]
     centres = [np.asarray(d["centroid"], float)[r] for r in rows]
     refs = [np.asarray(d["velocity"], float)[r] for r in rows]
-    _vectors(axs[1], [run.frame(j) for j in window], (box[0] - c, box[1] - c), 20, refs, streamlines=True,
+    frames = [run.frame(j) for j in window]
+    _vectors(axs[1], frames, (box[0] - c, box[1] - c), 20, refs, streamlines=True,
              phase_outline=phase, origin=centres)
     for axis in (axs[1].xaxis, axs[1].yaxis):
         axis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{v / R:.3g}"))
@@ -255,7 +253,7 @@ def save_migration_figures(run: Any, target: Path, fig2_time: float = 4.0, fig2_
     plt.close(fig)
 
     # the same window as the streamlines: the band's temperature noise is per frame
-    tgs = [interface_tension_gradient(run.frame(j), g, phase=phase, bins=18) for j in window]
+    tgs = [interface_tension_gradient(f, g, phase=phase, bins=18) for f in frames]
     toward = np.mean([t["towards_hot"] for t in tgs], axis=0)
     scale = float(np.mean(np.abs(toward)))
     asym = float(np.mean(np.abs(toward - toward[::-1])) / scale) if scale > 0 else math.nan
@@ -287,7 +285,7 @@ def save_migration_figures(run: Any, target: Path, fig2_time: float = 4.0, fig2_
     ax.legend(frameon=False, fontsize=8)
     ax.grid(alpha=0.3)
     if "temperature" in run.frame(-1) and g.get("gradient"):
-        pt = pole_temperature_difference(run, phase=phase)
+        pt = pole_temperature_difference(run)
         tw = ax.twinx()
         tw.plot(pt["time"], pt["ratio"], "-", color="tab:green", lw=1.2)
         tw.set_ylabel("pole temperature difference / (G 2R)", color="tab:green")
