@@ -211,7 +211,11 @@ class RunWriter:
             del steps[name]
         if checkpoint is not None:
             _write_checkpoint(self._f.require_group("checkpoints"), name, checkpoint)
-            self._f["meta"].attrs["checkpoints"] = True  # resume: a file that must have them
+            meta = self._f["meta"].attrs
+            # resume: a file that must have them. Set once: a SIGKILL inside a rewrite of /meta's
+            # attribute heap at every snapshot left /meta unreadable (test_kill, 24 December)
+            if not bool(meta.get("checkpoints", False)):
+                meta["checkpoints"] = True
         g = steps.create_group(name)
         g.attrs["time"] = float(time)
         g.attrs["step"] = int(step)
