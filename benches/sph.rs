@@ -99,7 +99,7 @@ struct Prepared {
 
 impl Prepared {
     fn ctx(&self) -> Ctx<'_, 2> {
-        Ctx { p: &self.p, nbrs: &self.nbrs, domain: &self.cfg.domain, cfg: &self.cfg, eos: &self.eos }
+        Ctx { p: &self.p, nbrs: &self.nbrs, domain: &self.cfg.domain, cfg: &self.cfg, eos: &self.eos, wall_pressure: &[] }
     }
 }
 

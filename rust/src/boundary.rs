@@ -99,3 +99,47 @@ where
         },
     );
 }
+
+/// The wall pressure each phase sees, `out[w * n_fluids + k]` for wall particle w and phase k:
+/// the extrapolation of [`extrapolate_walls`] over the fluid of phase k alone, or the mixed
+/// value `p.p[w]` (already extrapolated) where no fluid of phase k is in reach.
+///
+/// Why: where an interface meets a wall, the mixed average puts part of the Laplace jump σκ
+/// into the wall under the contact line, below the pressure of the phase inside the drop and
+/// above that of the phase outside, so the pressure term pulls the inner phase into the wall
+/// beside the line and pushes the outer phase off it. A dummy particle stands for the mirror
+/// image of the fluid beside it, and a mirror image has the phase of its original, so each
+/// phase is extrapolated from its own particles and the jump stays at the interface. Measured
+/// on the 120° sessile drop (density ratio 1): θ = 116.0° → 117.8° at R/dx = 10, 117.3° → 117.8°
+/// at 20 (60° and 90° within 0.3°).
+pub fn extrapolate_wall_pressure_by_phase<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, out: &mut Vec<Real>)
+where
+    Dim<D>: DimOps,
+{
+    let p = ctx.p;
+    let g = ctx.cfg.gravity;
+    let nph = ctx.cfg.fluids.len();
+    out.resize(p.len() * nph, 0.0);
+    out.par_chunks_mut(nph).enumerate().with_min_len(MIN_ROWS).for_each(|(w, pw)| {
+        if p.kind[w] != Kind::Wall {
+            return;
+        }
+        let (xw, hw) = (p.x[w], p.h[w]);
+        for (k, pk) in pw.iter_mut().enumerate() {
+            let (mut sw, mut sp) = (0.0, 0.0);
+            let mut srr = VecD::<D>::zeros();
+            for &f in ctx.nbrs.neighbors(w) {
+                let f = f as usize;
+                if !p.kind[f].is_flowing() || p.phase[f] as usize != k {
+                    continue;
+                }
+                let rwf = ctx.domain.min_image(xw - p.x[f]);
+                let wgt = K::w(rwf.norm(), hw);
+                sw += wgt;
+                sp += p.p[f] * wgt;
+                srr += rwf * (p.rho[f] * wgt);
+            }
+            *pk = if sw > 0.0 { (sp + g.dot(&srr)) / sw } else { p.p[w] };
+        }
+    });
+}

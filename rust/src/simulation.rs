@@ -1,5 +1,5 @@
 //! The simulation: owns the state, the neighbour structures and the thread pool.
-use crate::boundary::{extrapolate_wall_temperature, extrapolate_walls};
+use crate::boundary::{extrapolate_wall_pressure_by_phase, extrapolate_wall_temperature, extrapolate_walls};
 use crate::buffers::{self, extrapolate_inlet_pressure, extrapolate_outlet};
 use crate::config::BufferKind;
 use crate::config::{Config, Formulation, KernelKind, ParticleShifting, SmoothingMode, WettingModel};
@@ -281,6 +281,9 @@ pub struct Simulation<const D: usize> {
     pool: Arc<rayon::ThreadPool>,
     scratch_p: Vec<Real>,
     scratch_rho: Vec<Real>,
+    /// Per wall particle and phase: the wall pressure each phase sees (empty without an
+    /// interface or walls).
+    wall_pressure: Vec<Real>,
     scratch_n: Vec<VecD<D>>,
     scratch_kappa: (Vec<Real>, Vec<Real>),
     scratch_v: Vec<VecD<D>>,
@@ -396,6 +399,7 @@ where
             pool: Arc::new(pool),
             scratch_p: vec![0.0; n],
             scratch_rho: vec![0.0; n],
+            wall_pressure: Vec::new(),
             scratch_n: Vec::new(),
             scratch_kappa: (Vec::new(), Vec::new()),
             scratch_v: Vec::new(),
@@ -1020,6 +1024,11 @@ where
             });
             self.scratch_p = wp;
             self.scratch_rho = wr;
+            if !self.cfg.interfaces.is_empty() {
+                let mut wp = std::mem::take(&mut self.wall_pressure);
+                extrapolate_wall_pressure_by_phase::<K, D>(&self.ctx(), &mut wp);
+                self.wall_pressure = wp;
+            }
             self.timings.record(Pass::Walls, t);
         }
         let t1 = Instant::now();
@@ -1115,7 +1124,7 @@ where
     }
 
     fn ctx(&self) -> Ctx<'_, D> {
-        Ctx { p: &self.p, nbrs: &self.nbrs, domain: &self.cfg.domain, cfg: &self.cfg, eos: &self.eos }
+        Ctx { p: &self.p, nbrs: &self.nbrs, domain: &self.cfg.domain, cfg: &self.cfg, eos: &self.eos, wall_pressure: &self.wall_pressure }
     }
 
     /// Stop loudly on NaN, on speeds the weakly compressible model cannot represent, or on

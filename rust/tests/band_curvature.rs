@@ -41,7 +41,7 @@ fn radial_force(ratio: Real, passes: usize) -> Real {
     }
     let (nl, eos) = interface_fields(&mut p, &cfg, &domain);
     let mut kappa = vec![0.0; p.len()];
-    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos };
+    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
     curvature::<CubicSpline, 2>(&ctx, &p.normal, cfg.csf_threshold, &mut kappa);
     let (mut scratch, mut weights) = (Vec::new(), Vec::new());
     band_curvature::<CubicSpline, 2>(&ctx, &p.normal, cfg.csf_threshold, passes, &mut kappa, &mut scratch, &mut weights);

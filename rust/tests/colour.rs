@@ -57,7 +57,7 @@ fn scene() -> (Particles<2>, Config<2>, Domain<2>) {
 fn smoothed_colour_matches_its_definition_bulk_and_band() {
     let (p, cfg, domain) = scene();
     let (nl, eos) = neighbours(&p, &cfg, &domain);
-    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos };
+    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
     let mut colour = vec![0.0; p.len()];
     smoothed_colour::<CubicSpline, 2>(&ctx, &cfg.interfaces[0], &mut colour);
     let c = |j: usize| if p.phase[j] == 1 { 1.0 } else { 0.0 };
@@ -93,11 +93,11 @@ fn colour_gradient_with_temperature_keeps_n_and_is_exact_for_linear_t_in_the_ban
     let (nl, eos) = neighbours(&p, &cfg, &domain);
     let mut colour = vec![0.0; p.len()];
     {
-        let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos };
+        let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
         smoothed_colour::<CubicSpline, 2>(&ctx, &cfg.interfaces[0], &mut colour);
     }
     p.colour = colour;
-    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos };
+    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
     let mut n_plain = vec![VecD::<2>::zeros(); p.len()];
     colour_gradient::<CubicSpline, 2>(&ctx, &p.colour, &mut n_plain, None, false);
     let mut n = vec![VecD::<2>::zeros(); p.len()];

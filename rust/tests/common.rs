@@ -26,12 +26,12 @@ pub fn interface_fields(p: &mut Particles<2>, cfg: &Config<2>, domain: &Domain<2
     let mut colour = vec![0.0; p.len()];
     let mut normal = vec![VecD::<2>::zeros(); p.len()];
     {
-        let ctx = Ctx { p, nbrs: &nl, domain, cfg, eos: &eos };
+        let ctx = Ctx { p, nbrs: &nl, domain, cfg, eos: &eos, wall_pressure: &[] };
         smoothed_colour::<CubicSpline, 2>(&ctx, &cfg.interfaces[0], &mut colour);
     }
     p.colour = colour;
     {
-        let ctx = Ctx { p, nbrs: &nl, domain, cfg, eos: &eos };
+        let ctx = Ctx { p, nbrs: &nl, domain, cfg, eos: &eos, wall_pressure: &[] };
         colour_gradient::<CubicSpline, 2>(&ctx, &p.colour, &mut normal, None, false);
     }
     p.normal = normal;

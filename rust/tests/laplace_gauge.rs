@@ -66,7 +66,7 @@ fn unbalanced(ratio: Real, gauged: bool) -> (Real, Real, Vec<Real>) {
     let n = p.len();
     let (mut a, mut a_s, mut mg, mut a_ref) = (vec![VecD::<2>::zeros(); n], vec![VecD::<2>::zeros(); n], vec![VecD::<2>::zeros(); n], vec![VecD::<2>::zeros(); n]);
     let (gauge, g) = {
-        let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos };
+        let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
         let (gauge, g) = if gauged { laplace_gauge(&ctx, &it, cfg.csf_threshold) } else { (Vec::new(), 0.0) };
         acceleration_hu_adams::<CubicSpline, 2, false>(&ctx, &gauge, EnergyTerms::default(), &mut a, &mut vec![0.0; n]);
         surface_acceleration(&ctx, &it, cfg.csf_threshold, false, g, &mut a_s, &mut mg);
@@ -75,7 +75,7 @@ fn unbalanced(ratio: Real, gauged: bool) -> (Real, Real, Vec<Real>) {
     for k in 0..n {
         p.p[k] = P_B;
     }
-    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos };
+    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
     acceleration_hu_adams::<CubicSpline, 2, false>(&ctx, &[], EnergyTerms::default(), &mut a_ref, &mut vec![0.0; n]);
     let worst = (0..n).map(|k| (a[k] + a_s[k] - a_ref[k]).norm()).fold(0.0, Real::max);
     (worst, g, gauge)

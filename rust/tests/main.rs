@@ -11,4 +11,5 @@ mod shifting;
 mod simulation;
 mod surface_balance;
 mod viscous_transpose;
+mod wall_pressure;
 mod wetting;

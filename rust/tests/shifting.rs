@@ -33,7 +33,7 @@ fn shifts(coef: ParticleShifting, offset: VecD<2>, normal: Option<VecD<2>>) -> (
     nl.build(&cells, &domain, &p.x, |_, _| 2.6);
     let eos: Vec<Tait> = cfg.fluids.iter().map(Tait::new).collect();
     let normals: Vec<VecD<2>> = (0..n * n).map(|_| normal.unwrap_or_else(VecD::<2>::zeros)).collect();
-    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos };
+    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
     let mut out = vec![(VecD::<2>::zeros(), 0.0); n * n];
     shift_displacements::<CubicSpline, 2>(&ctx, coef, normal.map(|_| (&normals[..], 1e-4)), true, &mut out);
     (moved, out)

@@ -47,7 +47,7 @@ fn balanced(bias: Real, wall: Option<usize>) -> (Option<VecD<2>>, Particles<2>, 
     nl.build(&cells, &domain, &p.x, |_, _| 2.6);
     let eos: Vec<Tait> = cfg.fluids.iter().map(Tait::new).collect();
     let before = a.clone();
-    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos };
+    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
     let f = balance_closed_interface::<2>(&ctx, &mut a);
     (f, p, before, a)
 }

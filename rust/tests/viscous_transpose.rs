@@ -30,7 +30,7 @@ fn extension(mu_top: Real, alpha: Real, beta: Real) -> (Particles<2>, Vec<VecD<2
     }
     let (nl, eos) = neighbours(&p, &cfg, &domain);
     let mut a = vec![VecD::<2>::zeros(); p.len()];
-    viscous_transpose::<CubicSpline, 2>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos }, &mut a);
+    viscous_transpose::<CubicSpline, 2>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &mut a);
     (p, a)
 }
 

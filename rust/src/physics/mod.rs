@@ -34,6 +34,9 @@ pub struct Ctx<'a, const D: usize> {
     pub cfg: &'a Config<D>,
     /// One equation of state per fluid.
     pub eos: &'a [Tait],
+    /// Per wall particle and phase, `[w * n_fluids + k]`: the wall pressure a fluid particle of
+    /// phase k sees ([`crate::boundary::extrapolate_wall_pressure_by_phase`]); empty: `p.p`.
+    pub wall_pressure: &'a [Real],
 }
 
 impl<const D: usize> Ctx<'_, D> {
@@ -41,6 +44,16 @@ impl<const D: usize> Ctx<'_, D> {
     #[inline]
     pub fn fluid(&self, i: usize) -> &FluidProps {
         &self.cfg.fluids[self.p.phase[i] as usize]
+    }
+
+    /// Pressure of wall particle `w` as seen from a fluid particle of `phase`.
+    #[inline(always)]
+    pub fn wall_pressure_for(&self, w: usize, phase: u32) -> Real {
+        if self.wall_pressure.is_empty() {
+            self.p.p[w]
+        } else {
+            self.wall_pressure[w * self.cfg.fluids.len() + phase as usize]
+        }
     }
 
 }

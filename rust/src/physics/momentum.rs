@@ -92,7 +92,7 @@ where
                     heat.add_state(terms, is_wall, o.k, o.t, o.mu, o.vol, &vij, &gwi, rij.dot(&gwi), r2);
                 }
                 // A wall's pressure takes the row's gauge ([`neighbour_gauge`]).
-                let prj = if is_wall { p.f_gradh[j] * (p.p[j] - neighbour_gauge(gauge, gi, Kind::Wall, o.phase)) / (rhoj * rhoj) } else { o.pr };
+                let prj = if is_wall { p.f_gradh[j] * (ctx.wall_pressure_for(j, p.phase[i]) - neighbour_gauge(gauge, gi, Kind::Wall, o.phase)) / (rhoj * rhoj) } else { o.pr };
                 acc -= (gwi * pri + gwj * prj) * mj;
                 if use_av {
                     let cj = ctx.eos[o.phase as usize].sound_speed(rhoj);

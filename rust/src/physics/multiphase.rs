@@ -109,7 +109,7 @@ where
                     heat.add_state(terms, is_wall, o.k, o.t, o.mu, vol_j, &(vi - o.v), &gw, r * b.s[0][k], r2);
                 }
                 let w2 = vol_i * vol_i + vol_j * vol_j;
-                let pj = o.p - neighbour_gauge(gauge, gi, o.kind, o.phase);
+                let pj = if is_wall { ctx.wall_pressure_for(j, p.phase[i]) } else { o.p } - neighbour_gauge(gauge, gi, o.kind, o.phase);
                 let p_ij = (rhoj * pi + rhoi * pj) / (rhoi + rhoj);
                 acc -= gw * (w2 * p_ij * inv_mi);
                 let (vj, eta) = if is_wall {
