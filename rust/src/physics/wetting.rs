@@ -206,8 +206,14 @@ where
 /// curvature that this turn carries (the unbalanced Young force, σ (cos θ_eq − cos θ) per
 /// contact point) sits on wall particles, which do not move. Measured on a sessile drop, the
 /// fluid alone received 17–43 % of it and the contact line stopped 4–12° short of θ_eq. Each
-/// wall particle's force F_w = σ κ_w n_w V_w is therefore spread over its fluid neighbours with
-/// the weights V_i W_iw / Σ_f V_f W_fw, which keeps the total: a_i += Σ_w F_w W_iw / (S_w ρ̂).
+/// wall particle's force F_w = σ κ_w n_w V_w is therefore spread over the interface band of
+/// the fluid beside it with the weights δ_i V_i W_iw / Σ_f δ_f V_f W_fw (δ = |n| where the
+/// normal is reliable, else 0), which keeps the total: a_i += δ_i Σ_w F_w W_iw / (S_w ρ̂).
+/// The force belongs to the contact line, so the band takes it rather than every fluid
+/// neighbour alike (until the thirtieth stop): the 120° sessile drop (R/dx = 10 and 20)
+/// settles 0.2–0.8° closer to θ_eq. What stays: the wall particles inside and outside the
+/// line carry opposite forces (−0.025 σ and +0.007 σ at 90°, where the total should be 0), and
+/// handed out they drive a vortex pair in the corner (docs/paper-cases.md, case B).
 /// `share` is a reused buffer (F_w / S_w per particle).
 #[allow(clippy::too_many_arguments)]
 pub fn wall_force_to_fluid<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, density_scaled: bool, share: &mut Vec<VecD<D>>, a: &mut [VecD<D>], a_surface: &mut [VecD<D>])
@@ -218,6 +224,7 @@ where
     let rho_mean = 0.5 * (ctx.cfg.fluids[it.a as usize].rho0 + ctx.cfg.fluids[it.b as usize].rho0);
     let thermal = ctx.cfg.energy;
     let wetting = |j: usize| p.kind[j] == Kind::Wall && p.contact_angle0[j].is_finite();
+    let band_delta = |f: usize| reliable_normal(&p.normal[f], p.h[f], threshold).unwrap_or(0.0);
     // Per wall particle: F_w / S_w (zero where the wall carries no normal).
     let wall_share = |w: usize| -> VecD<D> {
         let nw = p.normal[w];
@@ -234,7 +241,7 @@ where
             }
             let r2 = ctx.domain.min_image(xw - p.x[f]).norm_squared();
             if r2 < support2 {
-                s += p.mass[f] / p.rho[f] * K::w(r2.sqrt(), hw);
+                s += band_delta(f) * p.mass[f] / p.rho[f] * K::w(r2.sqrt(), hw);
             }
         }
         if s <= 0.0 {
@@ -251,6 +258,10 @@ where
             return;
         }
         let xi = p.x[i];
+        let di = band_delta(i);
+        if di == 0.0 {
+            return;
+        }
         let mut acc = VecD::<D>::zeros();
         for &w in ctx.nbrs.neighbors(i) {
             let w = w as usize;
@@ -264,7 +275,7 @@ where
             }
         }
         let rho = if density_scaled { rho_mean } else { p.rho[i] };
-        let acc = acc / rho;
+        let acc = acc * (di / rho);
         *ai += acc;
         *si += acc;
     });
