@@ -1,5 +1,6 @@
 """The capillary defaults a scene derives (marangoni.scales.derived_defaults): the background
-pressure sigma / R and the Laplace start of a Disk or Polar drop, only without Marangoni stress."""
+pressure sigma / R (without Marangoni stress, or where an interface ends on a wall) and the
+Laplace start of a Disk drop (only without Marangoni stress)."""
 
 from __future__ import annotations
 
@@ -64,6 +65,31 @@ def test_marangoni_and_explicit_values_keep_zero():
     box.length_scale = 0.2
     assert scales.laplace_start_pressures(box) == {}
     assert box.config()["fluids"][0]["background_pressure"] == pytest.approx(2.0 / 0.2)
+
+
+def test_an_interface_ending_on_a_wall_gets_the_background_with_marangoni():
+    # A wetting wall or a Cap region: without the level the oil beside the paper's case-B
+    # contact lines went to -730 Pa and a particle crossed the wall (test_paper_cases).
+    def cap(contact_angle, shape):
+        scene = mg.Scene(dim=2, dx=0.25 / 8, domain_min=(0, 0), domain_max=(1, 1), periodic=(True, False))
+        scene.plausibility_warnings = False
+        scene.add_fluid(mg.Fluid("outer", 1.0, 0.05, conductivity=1.0, heat_capacity=1.0))
+        scene.add_fluid(mg.Fluid("drop", 1.0, 0.05, conductivity=1.0, heat_capacity=1.0))
+        scene.add_region("outer", mg.Box((0, 0), (1, 1)), temperature=300.0)
+        scene.add_region("drop", shape, temperature=300.0)
+        scene.add_wall("bottom", contact_angle=contact_angle)
+        scene.add_wall("top")
+        scene.add_interface(("outer", "drop"), 2.0, dtension_dT=-1e-3)
+        return scene
+
+    for scene in (cap(100.0, mg.Cap("bottom", [0.5], 0.25, 100.0)), cap(100.0, mg.Disk((0.5, 0.5), 0.25)),
+                  cap(None, mg.Cap("bottom", [0.5], 0.25, 90.0))):
+        assert scales.interface_meets_wall(scene)
+        assert [f["background_pressure"] for f in scene.config()["fluids"]] == [pytest.approx(8.0)] * 2
+        assert "laplace_start" not in scales.derived_defaults(scene)  # a Marangoni drop keeps p = 0
+    free = cap(None, mg.Disk((0.5, 0.5), 0.25))
+    assert not scales.interface_meets_wall(free)
+    assert [f["background_pressure"] for f in free.config()["fluids"]] == [0.0, 0.0]
 
 
 def test_no_interface_no_defaults(channel):

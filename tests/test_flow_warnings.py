@@ -50,6 +50,24 @@ def test_a_flow_ten_times_above_the_spurious_level_is_not_flagged():
     assert scales.unresolved_flow_warnings(migration_scene(0.0)) == []
 
 
+def test_a_slow_flow_past_a_contact_line_is_flagged_and_a_fast_one_is_not():
+    # The paper's case B: contact-line currents ~Ca 3e-3 sigma / mu_water, ~600 x its 400 um/s
+    scene, _ = mg.load_case("microchannel-coalescence")
+    msgs = scales.contact_line_warnings(scene)
+    assert len(msgs) == 1 and "ends on a wall" in msgs[0] and "0.0004 m/s" in msgs[0], msgs
+    u_s = float(msgs[0].split("spurious currents of ~", 1)[1].split(" ")[0])
+    mu = min(scales.value_at(scene.fluid(n).viscosity, 313.0) for n in ("oil", "water"))
+    assert u_s == pytest.approx(scales.CONTACT_LINE_SPURIOUS_CA * 0.052 / mu, rel=0.02)
+    # the speed it names clears it; the same channel without walls' contact angle or caps has none
+    scene.velocity_scale = 1.01 * u_s / scales.CONTACT_LINE_FLOW_MULTIPLE
+    assert scales.contact_line_warnings(scene) == []
+    scene.velocity_scale = 0.99 * u_s / scales.CONTACT_LINE_FLOW_MULTIPLE
+    assert scales.contact_line_warnings(scene) != []
+    # the channel-droplet case (1.7 x) is not flagged; a free drop has no contact line
+    assert scales.contact_line_warnings(mg.load_case("channel-droplet")[0]) == []
+    assert scales.contact_line_warnings(migration_scene(0.05)) == []
+
+
 def test_a_held_drop_is_flagged():
     scene = migration_scene(0.05, formulation="paper", advection=False)
     msgs = scales.held_interface_warnings(scene)

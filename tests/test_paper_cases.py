@@ -134,6 +134,16 @@ def channel(tmp_path_factory):
     return {v: _run("microchannel-coalescence", d, 5, 1.0e-3, 2.5e-4, variant=v) for v in (None, "no-marangoni")}
 
 
+def test_the_channel_at_its_default_resolution_outlives_the_start_up(tmp_path):
+    # R/dx = 10, 2 ms, Marangoni on: with a zero background pressure (the Marangoni default
+    # before the thirtieth stop) the oil beside drop A's contact line went to -730 Pa and
+    # a particle crossed the bottom wall at t = 1.44 ms (InstabilityError); with sigma / R,
+    # derived because the interface ends on a wall, the run went on to 30 ms.
+    run = _run("microchannel-coalescence", tmp_path, 10, 2.0e-3, 1.0e-3)
+    assert run.times[-1] == pytest.approx(2.0e-3)
+    assert paper.coalescence_summary(run)["wall_crossings"] == 0
+
+
 @pytest.mark.xfail(strict=True, reason="known limit: a few oil particles near the contact lines reach "
                    "0.5-0.9 m/s (1000-2000 x the 400 um/s flow) and some end up to 0.05 dx inside the bottom "
                    "wall (R/dx = 5 and 8; docs/paper-cases.md)")

@@ -52,6 +52,7 @@ __all__ = [
     "capillary_sound_speed_factor", "resolved_curvature_passes", "resolved_colour_passes", "resolved_fluids", "resolution_warnings",
     "temperature_range", "imposed_gradient", "dimensionless_groups", "format_groups", "scene_groups",
     "SPURIOUS_CA", "RESOLVED_FLOW_MULTIPLE", "spurious_capillary_number", "unresolved_flow_warnings",
+    "CONTACT_LINE_SPURIOUS_CA", "CONTACT_LINE_FLOW_MULTIPLE", "contact_line_warnings", "interface_meets_wall",
     "flat_interface_viscosity_ratio", "held_interface_warnings", "scene_warnings",
     "INTERFACE_BACKGROUND_PRESSURE", "has_marangoni", "derived_background_pressure", "laplace_start_pressures",
     "derived_defaults", "format_derived_defaults", "MIN_OHNESORGE", "MIN_OHNESORGE_RATIO", "low_ohnesorge_warnings",
@@ -98,7 +99,10 @@ MIN_RADIUS_DX = 5.0
 #: 15 / 20 dx is 0.8 / 3.6 / 2.8 % at 1 (ratio 1) and 5.2 / 1.3 / 0.16 % (ratio 2; at 2 sigma/R
 #: 6.4 / 2.7 / 1.6 %), with the Laplace start below.  With a Marangoni
 #: stress the default stays 0: a pressure level resists the Lagrangian thermocapillary flow
-#: (the Pendse-Esmaeeli deficit, docs/validation.md).
+#: (the Pendse-Esmaeeli deficit, docs/validation.md) -- unless an interface ends on a wall
+#: (:func:`interface_meets_wall`): at 0 the paper's case B (R/dx = 10, thirtieth stop) put
+#: -730 Pa in the oil beside a contact line and a particle through the bottom wall at 1.4 ms;
+#: at sigma / R it ran.
 INTERFACE_BACKGROUND_PRESSURE = 1.0
 
 
@@ -111,17 +115,31 @@ def _capillary_defaults_apply(scene: Any) -> bool:
     return bool(scene.interfaces) and not has_marangoni(scene) and max(i.tension for i in scene.interfaces) > 0.0
 
 
+def interface_meets_wall(scene: Any) -> bool:
+    """Whether an interface can end on a wall: a wall with a contact angle, or a Cap region."""
+    return any(w.contact_angle is not None for w in scene.walls) or any(isinstance(r.shape, Cap) for r in scene.regions)
+
+
+def _background_applies(scene: Any) -> bool:
+    # With a Marangoni stress the level stays 0 (it resists the thermocapillary flow), except
+    # where an interface ends on a wall: there the pressure beside the contact line falls below
+    # zero without it (INTERFACE_BACKGROUND_PRESSURE).
+    if not scene.interfaces or max(i.tension for i in scene.interfaces) <= 0.0:
+        return False
+    return not has_marangoni(scene) or interface_meets_wall(scene)
+
+
 def derived_background_pressure(scene: Any, fluid: Fluid) -> float:
     """The background pressure of ``fluid``: its own ``background_pressure`` when given, else
     :data:`INTERFACE_BACKGROUND_PRESSURE` x sigma / R (the largest tension of the fluid's
     interfaces, R = :func:`capillary_length`) for a fluid of an interface when no interface of
-    the scene carries a Marangoni stress, else 0 (also 0 when R is unknown: no length_scale and
+    the scene carries a Marangoni stress or an interface ends on a wall, else 0 (also 0 when R is unknown: no length_scale and
     no Disk, Cap or Polar region, which only a scene that gives every sound speed may have).  A positive level keeps the pressure beside an
     interface above zero, where the surface force pulls on it."""
     if fluid.background_pressure is not None:
         return fluid.background_pressure
     R = _known_capillary_length(scene)
-    if not _capillary_defaults_apply(scene) or R is None:
+    if not _background_applies(scene) or R is None:
         return 0.0
     sigma = max((i.tension for i in scene.interfaces if fluid.name in i.fluids), default=0.0)
     return INTERFACE_BACKGROUND_PRESSURE * sigma / R if sigma > 0.0 else 0.0
@@ -160,7 +178,7 @@ def laplace_start_pressures(scene: Any) -> dict[int, float]:
 def derived_defaults(scene: Any) -> dict[str, Any]:
     """The capillary defaults the scene derived (empty when none applies): the background
     pressure of every fluid left at None, and the regions' Laplace starts."""
-    if not _capillary_defaults_apply(scene):
+    if not _background_applies(scene):
         return {}
     bg = {f.name: derived_background_pressure(scene, f) for f in scene.fluids if f.background_pressure is None}
     starts = {f"region[{k}] '{scene.regions[k].fluid}'": p for k, p in laplace_start_pressures(scene).items()}
@@ -695,13 +713,62 @@ def low_ohnesorge_warnings(scene: Any) -> list[str]:
     return out
 
 
+#: Spurious capillary number at a contact line, Ca_CL = mu_min max|u| / sigma with mu_min the
+#: smaller viscosity of the interface's fluids: a water cap resting on a wetting wall in oil
+#: (sigma = 0.052 N/m, 90 and 112 deg, R/dx = 5 and 10; the same with both viscosities 10 x)
+#: keeps 1.4-3.3e-3, largest in a vortex pair at each contact line; a free drop of the same
+#: fluids keeps 1.4e-4 (docs/validation.md, thirtieth stop).
+CONTACT_LINE_SPURIOUS_CA = 3.0e-3
+#: Warn when that spurious speed is at least this many times the flow's: the channel-droplet
+#: case (1.7 x) moves its drop at 0.78 U the same to 1 % with either outlet, case B (~600 x)
+#: bridges a one-radius gap in 3 ms that its 400 um/s flow would take 0.25 s to close.
+CONTACT_LINE_FLOW_MULTIPLE = 10.0
+
+
+def contact_line_warnings(scene: Any) -> list[str]:
+    """One message per interface that ends on a wall (:func:`interface_meets_wall`) when the
+    spurious speed :data:`CONTACT_LINE_SPURIOUS_CA` sigma / mu_min that the scheme keeps at a
+    contact line is :data:`CONTACT_LINE_FLOW_MULTIPLE` times the scene's flow speed
+    (``velocity_scale``, else the inlet's) or more. Empty without such an interface, without a
+    flow speed, or when the flow is fast enough."""
+    if not scene.interfaces or not interface_meets_wall(scene):
+        return []
+    U = scene.velocity_scale
+    if U is None and scene.inlet is not None and isinstance(scene.inlet.velocity, (int, float)):
+        U = float(scene.inlet.velocity)
+    if not U:
+        return []
+    span = temperature_range(scene)
+    T = 0.5 * (span[0] + span[1]) if span else 293.15
+    out = []
+    for k, it in enumerate(scene.interfaces):
+        if it.tension <= 0.0:
+            continue
+        mu = min(value_at(scene.fluid(n).viscosity, T) for n in it.fluids)
+        if not (math.isfinite(mu) and mu > 0.0):  # a law evaluated far outside its range says nothing
+            continue
+        u_s = CONTACT_LINE_SPURIOUS_CA * it.tension / mu
+        if u_s < CONTACT_LINE_FLOW_MULTIPLE * U:
+            continue
+        out.append(
+            f"interfaces[{k}] ({it.fluids[0]}/{it.fluids[1]}) ends on a wall: at a contact line the scheme keeps "
+            f"spurious currents of ~{u_s:.3g} m/s (Ca = mu_min |u| / sigma ~ {CONTACT_LINE_SPURIOUS_CA:g}, mu_min = "
+            f"{mu:.3g} Pa s), {u_s / U:.3g} x the flow's {U:.3g} m/s; the contact lines' motion is not resolved "
+            f"and drops on the wall move as those currents push them (docs/paper-cases.md, case B). The level "
+            f"was alike at R/dx = 5 and 10; it falls below {CONTACT_LINE_FLOW_MULTIPLE:g} x the flow at a flow of "
+            f"{u_s / CONTACT_LINE_FLOW_MULTIPLE:.3g} m/s, or with the smaller viscosity raised to "
+            f"{CONTACT_LINE_SPURIOUS_CA * it.tension / (CONTACT_LINE_FLOW_MULTIPLE * U):.3g} Pa s")
+    return out
+
+
 def scene_warnings(scene: Any) -> list[tuple[type[Warning], str]]:
     """Every build-time warning of a scene, with its category: :func:`resolution_warnings`
-    (:class:`marangoni.ResolutionWarning`), :func:`unresolved_flow_warnings`
-    (:class:`marangoni.UnresolvedFlowWarning`), :func:`held_interface_warnings`
+    (:class:`marangoni.ResolutionWarning`), :func:`unresolved_flow_warnings` and
+    :func:`contact_line_warnings` (:class:`marangoni.UnresolvedFlowWarning`), :func:`held_interface_warnings`
     (:class:`marangoni.HeldParticlesWarning`) and :func:`low_ohnesorge_warnings`
     (:class:`marangoni.LowOhnesorgeWarning`)."""
     return ([(ResolutionWarning, m) for m in resolution_warnings(scene)]
             + [(UnresolvedFlowWarning, m) for m in unresolved_flow_warnings(scene)]
+            + [(UnresolvedFlowWarning, m) for m in contact_line_warnings(scene)]
             + [(HeldParticlesWarning, m) for m in held_interface_warnings(scene)]
             + [(LowOhnesorgeWarning, m) for m in low_ohnesorge_warnings(scene)])
