@@ -50,6 +50,32 @@ where
     });
 }
 
+/// Kernel sums over the flowing neighbours of wall particle `w` (of one phase, or all):
+/// (Σ W, Σ p W + g·Σ ρ r W, Σ v W), the numerators of Adami et al.'s extrapolation.
+fn fluid_sums<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, w: usize, phase: Option<u32>) -> (Real, Real, VecD<D>)
+where
+    Dim<D>: DimOps,
+{
+    let p = ctx.p;
+    let (xw, hw) = (p.x[w], p.h[w]);
+    let (mut sw, mut sp) = (0.0, 0.0);
+    let mut srr = VecD::<D>::zeros();
+    let mut sv = VecD::<D>::zeros();
+    for &f in ctx.nbrs.neighbors(w) {
+        let f = f as usize;
+        if !p.kind[f].is_flowing() || phase.is_some_and(|k| p.phase[f] != k) {
+            continue;
+        }
+        let rwf = ctx.domain.min_image(xw - p.x[f]);
+        let wgt = K::w(rwf.norm(), hw);
+        sw += wgt;
+        sp += p.p[f] * wgt;
+        srr += rwf * (p.rho[f] * wgt);
+        sv += p.v[f] * wgt;
+    }
+    (sw, sp + ctx.cfg.gravity.dot(&srr), sv)
+}
+
 /// Wall state extrapolated from the fluid, written for wall particles only.
 ///
 /// p_w = (Σ_f p_f W_wf + (g − a_w)·Σ_f ρ_f r_wf W_wf) / Σ_f W_wf (Adami et al. 2012, eq 27,
@@ -63,32 +89,15 @@ where
     Dim<D>: DimOps,
 {
     let p = ctx.p;
-    let g = ctx.cfg.gravity;
     p_out.par_iter_mut().zip(rho_out.par_iter_mut()).zip(v_ghost.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(
         |(w, ((pw, rw), vg))| {
             if p.kind[w] != Kind::Wall {
                 return;
             }
-            let xw = p.x[w];
-            let hw = p.h[w];
-            let (mut sw, mut sp) = (0.0, 0.0);
-            let mut srr = VecD::<D>::zeros();
-            let mut sv = VecD::<D>::zeros();
-            for &f in ctx.nbrs.neighbors(w) {
-                let f = f as usize;
-                if !p.kind[f].is_flowing() {
-                    continue;
-                }
-                let rwf = ctx.domain.min_image(xw - p.x[f]);
-                let wgt = K::w(rwf.norm(), hw);
-                sw += wgt;
-                sp += p.p[f] * wgt;
-                srr += rwf * (p.rho[f] * wgt);
-                sv += p.v[f] * wgt;
-            }
+            let (sw, sp, sv) = fluid_sums::<K, D>(ctx, w, None);
             let eos = &ctx.eos[p.phase[w] as usize];
             if sw > 0.0 {
-                *pw = (sp + g.dot(&srr)) / sw;
+                *pw = sp / sw;
                 *rw = eos.density(*pw);
                 *vg = p.v[w] * 2.0 - sv / sw;
             } else {
@@ -117,29 +126,15 @@ where
     Dim<D>: DimOps,
 {
     let p = ctx.p;
-    let g = ctx.cfg.gravity;
     let nph = ctx.cfg.fluids.len();
     out.resize(p.len() * nph, 0.0);
     out.par_chunks_mut(nph).enumerate().with_min_len(MIN_ROWS).for_each(|(w, pw)| {
         if p.kind[w] != Kind::Wall {
             return;
         }
-        let (xw, hw) = (p.x[w], p.h[w]);
         for (k, pk) in pw.iter_mut().enumerate() {
-            let (mut sw, mut sp) = (0.0, 0.0);
-            let mut srr = VecD::<D>::zeros();
-            for &f in ctx.nbrs.neighbors(w) {
-                let f = f as usize;
-                if !p.kind[f].is_flowing() || p.phase[f] as usize != k {
-                    continue;
-                }
-                let rwf = ctx.domain.min_image(xw - p.x[f]);
-                let wgt = K::w(rwf.norm(), hw);
-                sw += wgt;
-                sp += p.p[f] * wgt;
-                srr += rwf * (p.rho[f] * wgt);
-            }
-            *pk = if sw > 0.0 { (sp + g.dot(&srr)) / sw } else { p.p[w] };
+            let (sw, sp, _) = fluid_sums::<K, D>(ctx, w, Some(k as u32));
+            *pk = if sw > 0.0 { sp / sw } else { p.p[w] };
         }
     });
 }

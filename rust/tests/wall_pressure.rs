@@ -44,9 +44,9 @@ fn each_phase_sees_its_own_wall_pressure_at_a_contact_line() {
     let (nl, eos) = neighbours(&p, &cfg, &domain);
     let (mut wp, mut wr, mut vg) = (vec![0.0; n], vec![0.0; n], vec![VecD::<2>::zeros(); n]);
     extrapolate_walls::<CubicSpline, 2>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &mut wp, &mut wr, &mut vg);
-    for k in 0..n {
+    for (k, &pw) in wp.iter().enumerate() {
         if p.kind[k] == Kind::Wall {
-            p.p[k] = wp[k];
+            p.p[k] = pw;
         }
     }
     let mut by_phase = Vec::new();
