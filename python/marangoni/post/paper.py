@@ -145,14 +145,10 @@ def interface_tension_gradient(frame: Any, groups: dict[str, Any], phase: int = 
             "temperature": Tb, "radius": R, "centre": c, "symmetry_error": sym, "time": float(frame.time)}
 
 
-def _gridded(frame: Any, box: tuple[np.ndarray, np.ndarray], n: int, ref: np.ndarray,
-             origin: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
-    """Fluid velocity (minus ``ref``) averaged on an n x m grid of cells over ``box``; a list of
-    frames (with one ``ref`` and one ``origin`` each) is averaged over all of them, positions
-    taken relative to each frame's ``origin``."""
-    frames = frame if isinstance(frame, list) else [frame]
-    refs = ref if isinstance(frame, list) else [ref]
-    origins = origin if isinstance(frame, list) and origin is not None else [np.zeros(2)] * len(frames)
+def _gridded(frames: list[Any], box: tuple[np.ndarray, np.ndarray], n: int, refs: list[np.ndarray],
+             origins: list[np.ndarray]) -> tuple[np.ndarray, ...]:
+    """Fluid velocity (minus each frame's ``refs`` entry) averaged on an n x m grid of cells over
+    ``box`` and over all ``frames``, positions taken relative to each frame's ``origins`` entry."""
     pos = np.concatenate([np.asarray(f["position"], float) - o for f, o in zip(frames, origins)])
     vel = np.concatenate([np.asarray(f["velocity"], float) - r for f, r in zip(frames, refs)])
     fluid = np.concatenate([np.asarray(f["kind"]) == 0 for f in frames])
@@ -186,9 +182,12 @@ def _names(run: Any) -> list[str] | None:
     return [f.get("name", "") for f in options.get("fluids", [])] if isinstance(options, dict) else None
 
 
-def _vectors(ax: Any, frame: Any, box: tuple[np.ndarray, np.ndarray], n: int, ref: np.ndarray,
-             streamlines: bool = False, phase_outline: int | None = None, origin: Any = None) -> None:
-    xs, ys, u, w, cnt = _gridded(frame, box, n, ref, origin)
+def _vectors(ax: Any, frames: list[Any], box: tuple[np.ndarray, np.ndarray], n: int, refs: list[np.ndarray],
+             streamlines: bool = False, phase_outline: int | None = None, origins: list[Any] | None = None) -> None:
+    """Velocity vectors (and streamlines) of ``frames`` averaged on a grid (:func:`_gridded`);
+    ``origins`` default to 0, the outline is the last frame's."""
+    origins = origins if origins is not None else [np.zeros(2)] * len(frames)
+    xs, ys, u, w, cnt = _gridded(frames, box, n, refs, origins)
     full = cnt > 0
     ax.quiver(*np.meshgrid(xs, ys), np.where(full, u, np.nan), np.where(full, w, np.nan), color="k",
               angles="xy", scale_units="xy", pivot="mid", width=0.003)
@@ -196,8 +195,8 @@ def _vectors(ax: Any, frame: Any, box: tuple[np.ndarray, np.ndarray], n: int, re
         ax.streamplot(xs, ys, np.where(full, u, 0.0), np.where(full, w, 0.0), color="tab:blue", density=1.2,
                       linewidth=0.7, arrowsize=0.7)
     if phase_outline is not None:
-        last = frame[-1] if isinstance(frame, list) else frame
-        pos = np.asarray(last["position"], float) - (origin[-1] if isinstance(frame, list) else 0.0)
+        last = frames[-1]
+        pos = np.asarray(last["position"], float) - origins[-1]
         sel = (np.asarray(last["kind"]) == 0) & (np.asarray(last["phase"]) == phase_outline)
         ax.scatter(pos[sel, 0], pos[sel, 1], s=2, c="tab:red", alpha=0.25, linewidths=0)
     ax.set_aspect("equal")
@@ -230,7 +229,7 @@ def save_migration_figures(run: Any, target: Path, fig2_time: float = 4.0, fig2_
     box = (np.maximum(box[0], lo), np.minimum(box[1], hi))
 
     fig, axs = plt.subplots(1, 2, figsize=(11, 5))
-    _vectors(axs[0], frame, box, 20, np.zeros(2), phase_outline=phase)
+    _vectors(axs[0], [frame], box, 20, [np.zeros(2)], phase_outline=phase)
     axs[0].set_title(f"lab frame, t = {frame.time:.3g} s")
     # The drop-frame flow is quasi-steady over a few frames and the particle-scale noise is not,
     # so the streamlines average the frames of the last fig2_window seconds, centred on the drop.
@@ -240,7 +239,7 @@ def save_migration_figures(run: Any, target: Path, fig2_time: float = 4.0, fig2_
     refs = [np.asarray(d["velocity"], float)[r] for r in rows]
     frames = [run.frame(j) for j in window]
     _vectors(axs[1], frames, (box[0] - c, box[1] - c), 20, refs, streamlines=True,
-             phase_outline=phase, origin=centres)
+             phase_outline=phase, origins=centres)
     for axis in (axs[1].xaxis, axs[1].yaxis):
         axis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{v / R:.3g}"))
     axs[1].set_xlabel("(x - x_drop) / R")
@@ -386,7 +385,7 @@ def save_coalescence_figures(run: Any, target: Path, times: tuple[float, ...] = 
     for ax, t, label in ((axs[0], t_first, f"first {contact.kind}" if contact is not None else "mid-run (no contact)"),
                          (axs[1], span, "end")):
         fr = run.frame(_nearest_frame(run, t))
-        _vectors(ax, fr, _fluid_box(fr), 44, np.zeros(2), phase_outline=1)
+        _vectors(ax, [fr], _fluid_box(fr), 44, [np.zeros(2)], phase_outline=1)
         ax.set_title(f"Fig. 8 analogue, {label}: t = {fr.time:.3g} s")
     fig.tight_layout()
     written.append(target / f"{stem}_vectors.png")
