@@ -101,13 +101,15 @@ def test_wall_normals_take_the_contact_angle(theta):
     np.testing.assert_allclose(n2, np.broadcast_to([-math.sin(b), -math.cos(b)], n2.shape), atol=1e-9)
 
 
-@pytest.mark.parametrize("model,fraction", [("adhesion", 0.90), ("contact_line_force", 0.80)])
-def test_young_force_at_a_vertical_interface(model, fraction):
+@pytest.mark.parametrize("model,low,high", [("adhesion", 0.95, 1.05), ("continuation", 0.95, 1.15), ("contact_line_force", 0.80, 1.02)])
+def test_young_force_at_a_vertical_interface(model, low, high):
     """A flat interface meeting the wall at 90 deg while the wall asks for theta feels the
     unbalanced Young force sigma (cos theta - cos 90) along the wall per contact point, out of
-    the colour-1 fluid (+x at x = L/2).  Measured on the lattice: 94 % of it with adhesion
-    (97 % with wetting_blend = 0), 83 % with the contact-line force, at every resolution;
-    the tolerance is the fraction each model delivers."""
+    the colour-1 fluid (+x at x = L/2).  Measured on the lattice at 10 and 20 dx, as fractions
+    of it: adhesion 1.028 (0.94 before the walls' colour was continued at the contact angle),
+    continuation 1.138 (the kink of an interface 30 deg off its angle is larger than the
+    linear Young force; 1.016 at 45 deg), the contact-line force 0.83.  The bounds are each
+    model's own, a few per cent outside what it delivers."""
     for theta in (60.0, 90.0, 120.0):
         sc, core = _stripe(theta, model=model)
         x, fluid = core.position, core.kind == 0
@@ -117,8 +119,54 @@ def test_young_force_at_a_vertical_interface(model, fraction):
         if theta == 90.0:
             assert abs(fx) < 1e-3
         else:
-            assert fraction * abs(young) < abs(fx) <= 1.02 * abs(young), (theta, fx)
+            assert low * abs(young) < abs(fx) <= high * abs(young), (theta, fx)
             assert math.copysign(1.0, fx) == math.copysign(1.0, young)
+
+
+def _corner_and_band_speeds(theta, model):
+    """rms fluid speed within 3 dx of the contact points and along the rest of the interface
+    (within 1.5 dx of the circle, more than 5 dx above the wall) of a water cap at rest at its
+    own contact angle: case B's fluids (oil 890 kg/m^3, 3.36 mPa s; water 1000 kg/m^3,
+    1.017 mPa s; sigma = 0.052 N/m), R = 0.1 mm at R/dx = 10 on the bottom wall of a
+    periodic 6 R x 3 R channel, averaged over 40 samples after 3 ms (21 capillary times)."""
+    R, sigma = 1e-4, 0.052
+    dx, W, H = R / 10, 6 * R, 3 * R
+    sc = Scene(dim=2, dx=dx, domain_min=[0, 0], domain_max=[W, H], periodic=[True, False], kernel="wendland_c2",
+               h_factor=1.6, formulation="hu_adams", length_scale=R, wetting_model=model)
+    sc.add_fluid(Fluid("oil", density=890.0, viscosity=3.36e-3))
+    sc.add_fluid(Fluid("water", density=1000.0, viscosity=1.017e-3))
+    sc.add_region("oil", Box([0, 0], [W, H]))
+    sc.add_region("water", Cap("bottom", [W / 2], R, theta))
+    sc.add_wall("bottom", contact_angle=theta)
+    sc.add_wall("top")
+    sc.add_interface(("oil", "water"), sigma)
+    sim = sc.build()
+    sim.run(t_end=3e-3, progress=False)
+    core, a = sim.core, math.radians(theta)
+    cx, cy = W / 2, -R * math.cos(a)
+    lines = np.array([[cx - R * math.sin(a), 0.0], [cx + R * math.sin(a), 0.0]])
+    corner, band = [], []
+    for _ in range(40):
+        core.step(10)
+        fluid = core.kind == 0
+        x, v = core.position[fluid], np.linalg.norm(core.velocity[fluid], axis=1)
+        near_line = np.min(np.linalg.norm(x[:, None, :] - lines[None], axis=2), axis=1) < 3 * dx
+        on_circle = (np.abs(np.hypot(x[:, 0] - cx, x[:, 1] - cy) - R) < 1.5 * dx) & (x[:, 1] > 5 * dx)
+        corner.append(np.sqrt(np.mean(v[near_line] ** 2)))
+        band.append(np.sqrt(np.mean(v[on_circle] ** 2)))
+    return float(np.mean(corner)), float(np.mean(band))
+
+
+@pytest.mark.parametrize("model,theta", [("adhesion", 90.0), ("adhesion", 60.0), ("continuation", 90.0)])
+def test_contact_line_spurious_flow_is_the_free_interface_s(model, theta):
+    """A cap at rest: the spurious flow at its contact lines is no more than 3x that along the
+    rest of its interface.  Measured (mm/s, corner / band): before the walls' colour was
+    continued at the contact angle 79 / 8.8 at 90 deg (a vortex pair in each corner, driven by
+    first-row normals tilted 5-13 deg by the one-sided colour gradient); now adhesion 17 / 7.4
+    at 90 deg and 11 / 10 at 60 deg, continuation 3.9 / 3.9 at 90 deg.  At 112 deg adhesion
+    still has 36 / 4.0 and continuation 21 / 4.2 (docs/validation.md, thirty-first stop)."""
+    corner, band = _corner_and_band_speeds(theta, model)
+    assert corner <= 3.0 * band, (corner, band)
 
 
 def _check_sessile(row):

@@ -41,8 +41,9 @@ curvature_passes: sweeps of the across-band curvature average before the CSF for
     two-layer channel's flow gets worse): docs/physics.md, docs/validation.md.
 advection: False keeps the particles in place (Eulerian SPH: creeping flow with a fixed
     interface only; needs the ``"paper"`` formulation).
-wetting_model: ``"adhesion"`` (Brackbill et al. 1992 wall adhesion, default) or
-    ``"contact_line_force"`` (Huber et al. 2016); see :mod:`marangoni.wetting`.
+wetting_model: ``"adhesion"`` (Brackbill et al. 1992 wall adhesion, default),
+    ``"contact_line_force"`` (Huber et al. 2016) or ``"continuation"`` (experimental: the
+    interface continued into the wall, Ding & Spelt 2007); see :mod:`marangoni.wetting`.
 energy: the energy equation on or off; None (default): on when a fluid has a conductivity.
 pressure_work, viscous_dissipation: the pressure-work and viscous-heating terms of the
     energy equation (paper eq 3; both off by default).
@@ -72,7 +73,7 @@ SMOOTHING = ("fixed", "grad_h")
 FORMULATIONS = ("paper", "hu_adams")
 #: Contact-angle models of wetting walls: Brackbill et al. (1992) wall adhesion, or the
 #: contact-line force of Huber et al. (2016) (see marangoni.wetting).
-WETTING_MODELS = ("adhesion", "contact_line_force")
+WETTING_MODELS = ("adhesion", "contact_line_force", "continuation")
 #: Default CSF threshold: xi = csf_threshold / h (paper eq 15, 0.0001/h as printed).
 DEFAULT_CSF_THRESHOLD = 1.0e-4
 #: Kernel support radius in units of h (both kernels have support 2h).

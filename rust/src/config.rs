@@ -44,8 +44,14 @@ pub enum Formulation {
 /// How wetting walls impose their contact angle ([`crate::physics::wetting`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WettingModel {
-    /// Brackbill et al. (1992) wall adhesion: the normal at the wall set to the contact angle.
+    /// Brackbill et al. (1992) wall adhesion: the normal at the wall set to the contact angle,
+    /// the walls' colour continued at that angle (Ding & Spelt 2007), and the wall particles'
+    /// CSF force handed to the fluid.
     Adhesion,
+    /// The interface continued into the wall at the contact angle, colour and normals both
+    /// (Ding & Spelt 2007), with no force handed out: an experimental model
+    /// (docs/validation.md, thirty-first stop).
+    Continuation,
     /// Huber et al. (2016) contact-line force σ (cos θ_eq − cos θ) on the fluid's own normals.
     ContactLineForce,
 }

@@ -20,7 +20,7 @@ use crate::physics::shifting::shift_displacements;
 use crate::physics::viscosity::viscous_transpose;
 use crate::physics::heat::update_properties;
 use crate::physics::surface_tension::{balance_closed_interface, band_curvature, colour_gradient, curvature, laplace_gauge, resmooth_colour, smoothed_colour, surface_acceleration};
-use crate::physics::wetting::{contact_angle_normals, contact_line_acceleration, wall_force_to_fluid};
+use crate::physics::wetting::{contact_angle_normals, contact_line_acceleration, ghost_wall_colour, wall_force_to_fluid};
 use crate::physics::{Ctx, MIN_ROWS};
 use crate::timestep::{self, Limits};
 use crate::{Real, VecD};
@@ -285,6 +285,8 @@ pub struct Simulation<const D: usize> {
     /// interface or walls).
     wall_pressure: Vec<Real>,
     scratch_n: Vec<VecD<D>>,
+    /// Wetting wall particles' normals of the continued colour ([`ghost_wall_colour`]).
+    ghost_normal: Vec<VecD<D>>,
     scratch_kappa: (Vec<Real>, Vec<Real>),
     scratch_v: Vec<VecD<D>>,
     scratch_shift: Vec<(VecD<D>, Real)>,
@@ -401,6 +403,7 @@ where
             scratch_rho: vec![0.0; n],
             wall_pressure: Vec::new(),
             scratch_n: Vec::new(),
+            ghost_normal: Vec::new(),
             scratch_kappa: (Vec::new(), Vec::new()),
             scratch_v: Vec::new(),
             scratch_shift: Vec::new(),
@@ -903,10 +906,21 @@ where
         let Some(it) = self.cfg.interfaces.first().copied() else { return };
         let t0 = Instant::now();
         let mut c = std::mem::take(&mut self.p.colour);
+        // Adhesion and continuation continue the colour into the wetting walls at the contact
+        // angle; continuation takes the walls' normals from it as well.
+        let continued = self.has_wetting && self.cfg.wetting_model == WettingModel::Continuation;
+        let ghost = self.has_wetting && (self.cfg.wetting_model == WettingModel::Adhesion || continued);
         smoothed_colour::<K, D>(&self.ctx(), &it, &mut c);
         if self.cfg.colour_passes > 0 {
             let mut scratch = std::mem::take(&mut self.scratch_kappa.0);
             resmooth_colour::<K, D>(&self.ctx(), self.cfg.colour_passes, &mut c, &mut scratch);
+            self.scratch_kappa.0 = scratch;
+        }
+        let mut ghost_n = std::mem::take(&mut self.ghost_normal);
+        if ghost {
+            let mut scratch = std::mem::take(&mut self.scratch_kappa.0);
+            ghost_n.resize(c.len(), VecD::<D>::zeros());
+            ghost_wall_colour::<K, D>(&self.ctx(), &self.cells, &mut c, &mut ghost_n, &mut scratch);
             self.scratch_kappa.0 = scratch;
         }
         self.p.colour = c;
@@ -915,23 +929,23 @@ where
         let mut n = std::mem::take(&mut self.p.normal);
         if it.dsigma_dt != 0.0 {
             let mut gt = std::mem::take(&mut self.p.grad_t);
-            colour_gradient::<K, D>(&self.ctx(), &self.p.colour, &mut n, Some(&mut gt), self.has_wetting);
+            colour_gradient::<K, D>(&self.ctx(), &self.p.colour, &mut n, Some(&mut gt), self.has_wetting && !ghost);
             self.p.grad_t = gt;
         } else {
-            colour_gradient::<K, D>(&self.ctx(), &self.p.colour, &mut n, None, self.has_wetting);
+            colour_gradient::<K, D>(&self.ctx(), &self.p.colour, &mut n, None, self.has_wetting && !ghost);
         }
         self.timings.record(Pass::ColourGradient, t1);
         if self.has_wetting {
             let t2 = Instant::now();
             let mut out = std::mem::take(&mut self.scratch_n);
             out.resize(n.len(), VecD::<D>::zeros());
-            let adhesion = self.cfg.wetting_model == WettingModel::Adhesion;
-            let blend = if adhesion { self.cfg.wetting_blend } else { 0.0 };
-            contact_angle_normals::<K, D>(&self.ctx(), &n, self.cfg.csf_threshold, blend, adhesion, &mut out);
+            let blend = if ghost { self.cfg.wetting_blend } else { 0.0 };
+            contact_angle_normals::<K, D>(&self.ctx(), &n, self.cfg.csf_threshold, blend, ghost, continued.then_some(&ghost_n[..]), &mut out);
             self.scratch_n = n;
             n = out;
             self.timings.record(Pass::ContactAngle, t2);
         }
+        self.ghost_normal = ghost_n;
         self.p.normal = n;
         let t3 = Instant::now();
         let mut k = std::mem::take(&mut self.p.curvature);
@@ -1078,6 +1092,8 @@ where
                         self.scratch_v = share;
                     }
                     WettingModel::ContactLineForce => contact_line_acceleration::<K, D>(&self.ctx(), it, self.cfg.csf_threshold, self.cfg.csf_density_scaled, &mut a, &mut a_s),
+                    // The walls' force is that of the continued interface, which no fluid has.
+                    WettingModel::Continuation => {}
                 }
             }
             self.p.a_surface = a_s;

@@ -3,6 +3,7 @@ mod band_curvature;
 mod buffers;
 mod colour;
 mod common;
+mod ghost_colour;
 mod heat;
 mod kernel;
 mod laplace_gauge;

@@ -277,7 +277,8 @@ fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
         cfg.wetting_model = match m.as_str() {
             "adhesion" => WettingModel::Adhesion,
             "contact_line_force" => WettingModel::ContactLineForce,
-            other => return Err(bad("config.wetting_model", other, "'adhesion' (Brackbill et al. 1992) or 'contact_line_force' (Huber et al. 2016)")),
+            "continuation" => WettingModel::Continuation,
+            other => return Err(bad("config.wetting_model", other, "'adhesion' (Brackbill et al. 1992), 'contact_line_force' (Huber et al. 2016) or 'continuation' (Ding & Spelt 2007)")),
         };
     }
     if let Some(d) = opt(c, "density_diffusion", "config.")? {

@@ -214,6 +214,24 @@ where
         ids[..n].iter().for_each(|&s| f(s as usize));
     }
 
+    /// Call f(j) for every particle binned in the 3^D stencil around the cell of point `x`: a
+    /// superset of the particles that were within the cutoff of `x` when the list was built
+    /// (and, with a Verlet skin, of those within the kernel support of `x` until the next
+    /// rebuild). Returns false (f never called) where `x` is outside a non-periodic axis or not
+    /// finite.
+    pub fn for_each_near(&self, x: &VecD<D>, mut f: impl FnMut(usize)) -> bool {
+        let c = self.bin(x);
+        if c as usize >= self.num_cells() {
+            return false;
+        }
+        let (ids, n) = self.stencil(c as usize);
+        for &s in &ids[..n] {
+            let (a, b) = (self.cell_start[s as usize] as usize, self.cell_end[s as usize] as usize);
+            self.order[a..b].iter().for_each(|&j| f(j as usize));
+        }
+        true
+    }
+
     /// After the caller has permuted all its particle arrays by `order`
     /// (`new[k] = old[order[k]]`), make the list describe the sorted arrays: `order` becomes
     /// the identity and `cell_of` is permuted (so it is non-decreasing).

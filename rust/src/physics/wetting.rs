@@ -1,19 +1,29 @@
-//! Contact angle at wetting walls: the CSF wall-adhesion condition (Brackbill, Kothe & Zemach
-//! 1992, J. Comput. Phys. 100, 335, §2.3).
+//! Contact angle at wetting walls.
 //!
-//! At the wall the interface normal is n̂ = −n̂_f cos θ + t̂ sin θ, with n̂_f the wall normal
-//! pointing into the fluid, t̂ the wall tangent pointing from the contact line into the colour-1
-//! fluid, and θ measured through that fluid. It replaces the colour-gradient direction (a) on the
-//! dummy wall particles, which then enter the curvature sum of the fluid beside them as
-//! Brackbill's boundary value does in the cells next to the wall, and (b) blended, on the fluid
-//! interface particles within a kernel support of the wall, so the force does not jump where the
-//! correction stops.
+//! Adhesion model (the default): the CSF wall-adhesion condition of Brackbill, Kothe & Zemach
+//! (1992, J. Comput. Phys. 100, 335, §2.3). At the wall the interface normal is
+//! n̂ = −n̂_f cos θ + t̂ sin θ, with n̂_f the wall normal pointing into the fluid, t̂ the wall
+//! tangent pointing from the contact line into the colour-1 fluid, and θ measured through that
+//! fluid. It is the direction (a) of the dummy wall particles' normals, which then enter the
+//! curvature sum of the fluid beside them as Brackbill's boundary value does in the cells next
+//! to the wall, and (b) blended, of the fluid interface particles within a kernel support of
+//! the wall ([`contact_angle_normals`]). The walls' colour is the interface continued into the
+//! wall at θ ([`ghost_wall_colour`]), so the fluid's colour gradient beside the wall runs over
+//! the whole support, and the wall particles' CSF force goes to the fluid
+//! ([`wall_force_to_fluid`]).
+//!
+//! Continuation model (experimental): the walls' colour and normals both from the continued
+//! interface, nothing handed out.
+//!
+//! Contact-line force model (Huber et al. 2016): the fluid's one-sided normals and the
+//! unbalanced Young force added explicitly ([`contact_line_acceleration`]).
 use super::surface_tension::reliable_normal;
 use super::{Ctx, MIN_ROWS};
 use crate::dim::{Dim, DimOps};
 use crate::config::Interface;
 use crate::kernel::Kernel;
 use crate::particles::{Kind, WallThermal};
+use crate::neighbors::CellList;
 use crate::{Real, VecD};
 use rayon::prelude::*;
 
@@ -65,12 +75,205 @@ where
     (wall_w > 0.0 && nf.norm() > 0.0).then(|| (wall_w, all_w, nf.normalize(), theta / wall_w))
 }
 
+/// Quadratic moving-least-squares value at `x` of the fluid field `c` (fluid particles within
+/// the kernel support of `x` at smoothing length `h`, weights V_f W): a and g of the fit
+/// c ≈ a + g·d + ½ dᵀH d, d = x_f − x. Exact for a quadratic field on any arrangement. A
+/// linear fit, like a Shepard average, returns the field smoothed over the support
+/// (a = c + ½ c″⟨d²⟩), the same second order as the one-sided error it is meant to remove.
+/// Falls back to the linear fit, then to the Shepard average, where the matrix is
+/// near-singular; None without fluid in reach.
+fn fluid_fit_at<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, cells: &CellList<D>, x: &VecD<D>, h: Real, c: &[Real]) -> Option<(Real, VecD<D>)>
+where
+    Dim<D>: DimOps,
+{
+    type M10 = nalgebra::SMatrix<Real, 10, 10>;
+    type V10 = nalgebra::SVector<Real, 10>;
+    let p = ctx.p;
+    let support2 = (K::SUPPORT * h) * (K::SUPPORT * h);
+    let nq = D * (D + 1) / 2;
+    let (mut a, mut b, mut s0) = (M10::zeros(), V10::zeros(), 0.0);
+    // Basis in d/h: 1, d_k, then d_k d_l (k <= l); unused slots (2D) stay empty.
+    let basis = |d: &VecD<D>| -> V10 {
+        let mut q = V10::zeros();
+        q[0] = 1.0;
+        let mut m = 1 + D;
+        for k in 0..D {
+            q[1 + k] = d[k];
+            for l in k..D {
+                q[m] = d[k] * d[l];
+                m += 1;
+            }
+        }
+        q
+    };
+    let found = cells.for_each_near(x, |f| {
+        if p.kind[f] != Kind::Fluid {
+            return;
+        }
+        let d = ctx.domain.min_image(p.x[f] - x);
+        let r2 = d.norm_squared();
+        if r2 >= support2 {
+            return;
+        }
+        let w = p.mass[f] / p.rho[f] * K::w(r2.sqrt(), h);
+        let q = basis(&(d / h));
+        a += (q * w) * q.transpose();
+        b += q * (w * c[f]);
+        s0 += w;
+    });
+    if !found || s0 <= 0.0 {
+        return None;
+    }
+    let solve = |n: usize| -> Option<V10> {
+        let mut m = a;
+        let mut rhs = b;
+        for k in n..10 {
+            m.fill_row(k, 0.0);
+            m.fill_column(k, 0.0);
+            m[(k, k)] = s0;
+            rhs[k] = 0.0;
+        }
+        let inv = m.try_inverse()?;
+        (inv.abs().max() * s0 < 1e4).then(|| inv * rhs)
+    };
+    let fit = solve(1 + D + nq).or_else(|| solve(1 + D));
+    Some(match fit {
+        Some(z) => (z[0], VecD::<D>::from_fn(|k, _| z[1 + k] / h)),
+        None => (b[0] / s0, VecD::<D>::zeros()),
+    })
+}
+
+/// The smoothed colour and the normal of the wetting wall particles as the continuation of
+/// the fluid's interface into the wall at the contact angle: the geometric wetting condition
+/// of Ding & Spelt (2007, Phys. Rev. E 75, 046708), written for dummy particles. A wall
+/// particle at depth d below the wall surface takes the fluid's colour at the point where the
+/// line through it at angle θ (the iso-colour direction τ = n̂_f sin θ + t̂ cos θ of an
+/// interface meeting the wall at θ) comes out at height d above the surface:
+/// x* = x_w + 2d n̂_f + 2d cot θ t̂, with t̂ the wall tangent along which the colour rises. The
+/// value at x* is a quadratic least-squares fit (`fluid_fit_at`); the normal, written to
+/// `normal`, is the gradient of the continued colour, Jᵀ∇c(x*) with
+/// J = I − 2 n̂_f n̂_fᵀ − 2 cot θ t̂ n̂_fᵀ. So:
+///
+/// - a straight interface at θ continues straight and keeps its normal;
+/// - a curved one at θ continues with its curvature (the map turns τ into −τ, keeping the
+///   curvature at the contact point); with these normals on the walls (the continuation
+///   model) the fluid beside the wall feels σ/R as the rest of the interface does, and the
+///   wall particles' own force, that of the continuation, belongs to no fluid;
+/// - an interface at θ_a ≠ θ meets its continuation (at cot θ_g = 2 cot θ − cot θ_a) at a
+///   kink centred on the wall surface, and the fluid side of the kink carries the unbalanced
+///   Young force: with the continuation model, measured on a vertical interface at a 60° /
+///   45° wall, 1.14 / 1.02 of σ (cos θ − cos θ_a) (`tests/test_wetting.py`).
+///
+/// The adhesion model uses the colour only: its wall normals stay the contact-angle direction.
+///
+/// Why: with the wall left out of the fluid's colour gradient, the one-sided sum of the first
+/// fluid rows carries a second-order error (the stencil's odd moment times the colour's
+/// curvature across the band) that tilted their normals by 5–13° at 90°. Against the wall
+/// normals those tilts gave the wall particles opposite forces on the two sides of the line,
+/// and handed to the fluid they drove a steady vortex pair at every contact line: 4.6× the
+/// corner flow of today at 90° on a cap at rest (docs/validation.md, thirtieth and
+/// thirty-first stops).
+///
+/// Depth: from the top layer of the same wall, plus half a spacing. θ is
+/// clamped to [15°, 165°] for the map (cot θ ≤ 3.7). Wall particles away from the interface,
+/// without fluid in reach, or whose mapped point leaves the domain keep their Shepard colour
+/// and get no normal. `scratch` is reused.
+pub fn ghost_wall_colour<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, cells: &CellList<D>, colour: &mut [Real], normal: &mut [VecD<D>], scratch: &mut Vec<Real>)
+where
+    Dim<D>: DimOps,
+{
+    let p = ctx.p;
+    scratch.clear();
+    scratch.extend_from_slice(colour);
+    let c: &[Real] = scratch;
+    colour.par_iter_mut().zip(normal.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(w, (cw, nw))| {
+        *nw = VecD::<D>::zeros();
+        let Some(m) = mapped_point::<K, D>(ctx, cells, w, c) else { return };
+        let Some((value, g)) = fluid_fit_at::<K, D>(ctx, cells, &m.x, p.h[w], c) else { return };
+        *cw = value.clamp(0.0, 1.0);
+        // The gradient of the continued colour c(x*(x_w)): Jᵀ∇c(x*) with
+        // J = I − 2 n̂_f n̂_fᵀ − 2 cot θ t̂ n̂_fᵀ. A straight interface at θ keeps its normal; at
+        // 90° the normal is mirrored, so a curved interface continues with its curvature.
+        let nf = p.wall_normal[w];
+        *nw = g - nf * (2.0 * (nf.dot(&g) + m.cot * m.t.dot(&g)));
+    });
+}
+
+/// Where a wetting wall particle's colour is read ([`ghost_wall_colour`]).
+struct Mapped<const D: usize> {
+    /// x* = x_w + 2d n̂_f + 2d cot θ t̂.
+    x: VecD<D>,
+    /// cot θ (0 where t̂ is undefined).
+    cot: Real,
+    /// t̂ (zero where the colour does not change along the wall).
+    t: VecD<D>,
+}
+
+/// x* of wetting wall particle `w` for the fluid field `c` (None: not a wetting wall, no
+/// fluid in reach, no interface near the mirror point, or x* outside the domain). The
+/// depth d is that of the particle under the top layer of its wall, plus half a spacing;
+/// t̂ from the tangential part of the field's gradient fitted at the mirror point x_w + 2d n̂_f.
+/// θ is clamped to [15°, 165°] (cot θ ≤ 3.7).
+fn mapped_point<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, cells: &CellList<D>, w: usize, c: &[Real]) -> Option<Mapped<D>>
+where
+    Dim<D>: DimOps,
+{
+    let p = ctx.p;
+    if !(p.kind[w] == Kind::Wall && p.contact_angle0[w].is_finite()) {
+        return None;
+    }
+    let (xw, hw, nf) = (p.x[w], p.h[w], p.wall_normal[w]);
+    if nf.norm_squared() == 0.0 {
+        return None;
+    }
+    let support2 = (K::SUPPORT * hw) * (K::SUPPORT * hw);
+    // Away from the interface (one uniform colour over the fluid of the whole neighbour
+    // list, which reaches a skin beyond the support) the wall keeps its Shepard colour.
+    // The depth is the wall's own geometry (dummy particles do not move): the height of the
+    // top layer of the same wall within reach, plus half a spacing.
+    let (mut reach, mut top, mut first, mut mixed) = (false, 0.0 as Real, Real::NAN, false);
+    for &f in ctx.nbrs.neighbors(w) {
+        let f = f as usize;
+        let d = ctx.domain.min_image(p.x[f] - xw);
+        if p.kind[f] == Kind::Fluid {
+            if first.is_nan() {
+                first = c[f];
+            }
+            mixed |= c[f] != first || (c[f] > 0.0 && c[f] < 1.0);
+            reach |= d.norm_squared() < support2;
+        } else if p.kind[f] == Kind::Wall && p.wall_normal[f].dot(&nf) > 0.99 && d.norm_squared() < support2 {
+            top = top.max(d.dot(&nf));
+        }
+    }
+    if !reach || !mixed {
+        return None;
+    }
+    let spacing = (p.mass[w] / p.rho[w]).powf(1.0 / D as Real);
+    let depth = top + 0.5 * spacing;
+    let mirror = xw + nf * (2.0 * depth);
+    let (c_m, g_m) = fluid_fit_at::<K, D>(ctx, cells, &mirror, hw, c)?;
+    if g_m.norm() < 1e-3 / hw && (c_m <= 1e-6 || c_m >= 1.0 - 1e-6) {
+        return None;
+    }
+    let t = g_m - nf * nf.dot(&g_m);
+    let tn = t.norm();
+    let theta = wall_angle(ctx, w);
+    if tn <= 1e-3 / hw || (theta - 0.5 * std::f64::consts::PI as Real).abs() <= 1e-6 {
+        return Some(Mapped { x: mirror, cot: 0.0, t: VecD::<D>::zeros() });
+    }
+    let min_sin = (15.0 as Real).to_radians().sin();
+    let cot = theta.cos() / theta.sin().max(min_sin);
+    let t = t / tn;
+    let x = mirror + t * (2.0 * depth * cot);
+    ctx.domain.contains(&x).then_some(Mapped { x, cot, t })
+}
+
 /// Colour-gradient vectors with the contact-angle condition applied, written to `out`.
 ///
 /// - Wetting wall particle w (finite `contact_angle0`): its own colour gradient is a one-sided
-///   estimate, so the direction comes from the condition with t̂ taken from the Shepard average
-///   s_w of the fluid's colour gradients around it, and the magnitude |s_w|; no interface
-///   within reach leaves it zero.
+///   estimate, so (adhesion model) the direction comes from the condition with t̂ taken from
+///   the Shepard average s_w of the fluid's colour gradients around it, and the magnitude
+///   |s_w|; no interface within reach leaves it zero.
 /// - Fluid particle i carrying a normal (|n_i| > ξ) with wetting walls in reach: direction
 ///   normalise((1 − b) n̂_i + b n̂_θ) with b = min(1, 2 β_i) · `blend`, β_i = Σ_w V_w W_iw /
 ///   Σ_j V_j W_ij the wall share of its support (≈ ½ on the wall surface, 0 one support away),
@@ -79,8 +282,9 @@ where
 /// - Everything else is copied.
 ///
 /// With `walls` false the wall particles get no normal at all (the contact-line force model,
-/// whose curvature is the fluid's own).
-pub fn contact_angle_normals<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, normal: &[VecD<D>], threshold: Real, blend: Real, walls: bool, out: &mut [VecD<D>])
+/// whose curvature is the fluid's own); with `wall_normals` they take those (the normals of the
+/// continued colour of [`ghost_wall_colour`], the continuation model).
+pub fn contact_angle_normals<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, normal: &[VecD<D>], threshold: Real, blend: Real, walls: bool, wall_normals: Option<&[VecD<D>]>, out: &mut [VecD<D>])
 where
     Dim<D>: DimOps,
 {
@@ -93,6 +297,10 @@ where
         let support2 = (K::SUPPORT * hi) * (K::SUPPORT * hi);
         if wetting(i) && !walls {
             *oi = VecD::<D>::zeros();
+            return;
+        }
+        if let (true, Some(w)) = (wetting(i) && walls, wall_normals) {
+            *oi = w[i];
             return;
         }
         if wetting(i) {
@@ -211,9 +419,12 @@ where
 /// normal is reliable, else 0), which keeps the total: a_i += δ_i Σ_w F_w W_iw / (S_w ρ̂).
 /// The force belongs to the contact line, so the band takes it rather than every fluid
 /// neighbour alike (until the thirtieth stop): the 120° sessile drop (R/dx = 10 and 20)
-/// settles 0.2–0.8° closer to θ_eq. What stays: the wall particles inside and outside the
-/// line carry opposite forces (−0.025 σ and +0.007 σ at 90°, where the total should be 0), and
-/// handed out they drive a vortex pair in the corner (docs/paper-cases.md, case B).
+/// settles 0.2–0.8° closer to θ_eq. What stays: the wall normals are the contact-angle
+/// direction while the interface beside them curves, so the wall particles carry part of the
+/// Laplace force of a cap at rest, and handed out it drives a vortex pair in each corner
+/// (case B's fluids at rest, R/dx = 10: rms 11–36 mm/s within 3 dx of the line at 60–112°,
+/// 4–10 mm/s along the rest of the interface; the continuation model, which hands nothing
+/// out, 4–21 mm/s at the line; docs/validation.md).
 /// `share` is a reused buffer (F_w / S_w per particle).
 #[allow(clippy::too_many_arguments)]
 pub fn wall_force_to_fluid<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, density_scaled: bool, share: &mut Vec<VecD<D>>, a: &mut [VecD<D>], a_surface: &mut [VecD<D>])
