@@ -86,15 +86,26 @@ fn fluid_fit_at<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, cells: &CellList<D>,
 where
     Dim<D>: DimOps,
 {
-    type M10 = nalgebra::SMatrix<Real, 10, 10>;
-    type V10 = nalgebra::SVector<Real, 10>;
+    // 1 + D + D(D + 1)/2 unknowns: 6 in 2D, 10 in 3D.
+    if D == 2 {
+        quadratic_fit::<K, D, 6>(ctx, cells, x, h, c)
+    } else {
+        quadratic_fit::<K, D, 10>(ctx, cells, x, h, c)
+    }
+}
+
+/// [`fluid_fit_at`] with N = 1 + D + D(D + 1)/2 unknowns.
+fn quadratic_fit<K: Kernel<D>, const D: usize, const N: usize>(ctx: &Ctx<D>, cells: &CellList<D>, x: &VecD<D>, h: Real, c: &[Real]) -> Option<(Real, VecD<D>)>
+where
+    Dim<D>: DimOps,
+{
+    debug_assert_eq!(N, 1 + D + D * (D + 1) / 2);
     let p = ctx.p;
     let support2 = (K::SUPPORT * h) * (K::SUPPORT * h);
-    let nq = D * (D + 1) / 2;
-    let (mut a, mut b, mut s0) = (M10::zeros(), V10::zeros(), 0.0);
-    // Basis in d/h: 1, d_k, then d_k d_l (k <= l); unused slots (2D) stay empty.
-    let basis = |d: &VecD<D>| -> V10 {
-        let mut q = V10::zeros();
+    let (mut a, mut b, mut s0) = (nalgebra::SMatrix::<Real, N, N>::zeros(), nalgebra::SVector::<Real, N>::zeros(), 0.0);
+    // Basis in d/h: 1, d_k, then d_k d_l (k <= l).
+    let basis = |d: &VecD<D>| {
+        let mut q = nalgebra::SVector::<Real, N>::zeros();
         q[0] = 1.0;
         let mut m = 1 + D;
         for k in 0..D {
@@ -124,10 +135,10 @@ where
     if !found || s0 <= 0.0 {
         return None;
     }
-    let solve = |n: usize| -> Option<V10> {
-        let mut m = a;
-        let mut rhs = b;
-        for k in n..10 {
+    // The first n unknowns; the rest pinned to 0.
+    let solve = |n: usize| {
+        let (mut m, mut rhs) = (a, b);
+        for k in n..N {
             m.fill_row(k, 0.0);
             m.fill_column(k, 0.0);
             m[(k, k)] = s0;
@@ -136,8 +147,7 @@ where
         let inv = m.try_inverse()?;
         (inv.abs().max() * s0 < 1e4).then(|| inv * rhs)
     };
-    let fit = solve(1 + D + nq).or_else(|| solve(1 + D));
-    Some(match fit {
+    Some(match solve(N).or_else(|| solve(1 + D)) {
         Some(z) => (z[0], VecD::<D>::from_fn(|k, _| z[1 + k] / h)),
         None => (b[0] / s0, VecD::<D>::zeros()),
     })
@@ -210,9 +220,10 @@ struct Mapped<const D: usize> {
 }
 
 /// x* of wetting wall particle `w` for the fluid field `c` (None: not a wetting wall, no
-/// fluid in reach, no interface near the mirror point, or x* outside the domain). The
-/// depth d is that of the particle under the top layer of its wall, plus half a spacing;
-/// t̂ from the tangential part of the field's gradient fitted at the mirror point x_w + 2d n̂_f.
+/// fluid in reach, one uniform colour over its neighbours or around the mirror point, or x*
+/// outside the domain). The depth d is that of the particle under the top layer of its wall,
+/// plus half a spacing; t̂ the tangential part of the colour's gradient at the mirror point
+/// x_w + 2d n̂_f.
 /// θ is clamped to [15°, 165°] (cot θ ≤ 3.7).
 fn mapped_point<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, cells: &CellList<D>, w: usize, c: &[Real]) -> Option<Mapped<D>>
 where
@@ -251,6 +262,10 @@ where
     let spacing = (p.mass[w] / p.rho[w]).powf(1.0 / D as Real);
     let depth = top + 0.5 * spacing;
     let mirror = xw + nf * (2.0 * depth);
+    // t̂ from the tangential part of the colour's gradient fitted at the mirror point. Tried:
+    // a direction from the wall particle's own one-sided sum, which saves this fit, changed
+    // the corner flow of a cap at rest by 16 % at 60° and 112° with adhesion and doubled it
+    // at 60° with continuation.
     let (c_m, g_m) = fluid_fit_at::<K, D>(ctx, cells, &mirror, hw, c)?;
     if g_m.norm() < 1e-3 / hw && (c_m <= 1e-6 || c_m >= 1.0 - 1e-6) {
         return None;
