@@ -109,7 +109,7 @@ def test_young_force_at_a_vertical_interface(model, low, high):
     of it: adhesion 1.028 (0.94 before the walls' colour was continued at the contact angle),
     continuation 1.138 (the kink of an interface 30 deg off its angle is larger than the
     linear Young force; 1.016 at 45 deg), the contact-line force 0.83.  The bounds are each
-    model's own, a few per cent outside what it delivers."""
+    model's own, 1-5 % outside what it delivers."""
     for theta in (60.0, 90.0, 120.0):
         sc, core = _stripe(theta, model=model)
         x, fluid = core.position, core.kind == 0
@@ -158,7 +158,7 @@ def _corner_and_band_speeds(theta, model):
 
 
 @pytest.mark.parametrize("model,theta", [("adhesion", 90.0), ("adhesion", 60.0), ("continuation", 90.0)])
-def test_contact_line_spurious_flow_is_the_free_interface_s(model, theta):
+def test_contact_line_spurious_flow_is_within_3x_the_interface_s(model, theta):
     """A cap at rest: the spurious flow at its contact lines is no more than 3x that along the
     rest of its interface.  Measured (mm/s, corner / band): before the walls' colour was
     continued at the contact angle 79 / 8.8 at 90 deg (a vortex pair in each corner, driven by
