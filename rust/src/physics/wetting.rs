@@ -181,13 +181,13 @@ where
 /// curvature across the band) that tilted their normals by 5–13° at 90°. Against the wall
 /// normals those tilts gave the wall particles opposite forces on the two sides of the line,
 /// and handed to the fluid they drove a steady vortex pair at every contact line: 4.6× the
-/// corner flow of today at 90° on a cap at rest (docs/validation.md, thirtieth and
-/// thirty-first stops).
+/// corner flow with the continued colour, at 90° on a cap at rest (docs/validation.md,
+/// thirtieth and thirty-first stops).
 ///
-/// Depth: from the top layer of the same wall, plus half a spacing. θ is
-/// clamped to [15°, 165°] for the map (cot θ ≤ 3.7). Wall particles away from the interface,
-/// without fluid in reach, or whose mapped point leaves the domain keep their Shepard colour
-/// and get no normal. `scratch` is reused.
+/// Depth: from the top layer of the same wall, plus half a spacing. θ is clamped to
+/// [15°, 165°] for the map (cot θ ≤ 3.7). Wall particles away from the interface, without
+/// fluid in reach, or whose mapped point leaves the domain keep their Shepard colour and get
+/// no normal. `scratch` is reused.
 pub fn ghost_wall_colour<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, cells: &CellList<D>, colour: &mut [Real], normal: &mut [VecD<D>], scratch: &mut Vec<Real>)
 where
     Dim<D>: DimOps,
@@ -223,8 +223,7 @@ struct Mapped<const D: usize> {
 /// fluid in reach, one uniform colour over its neighbours or around the mirror point, or x*
 /// outside the domain). The depth d is that of the particle under the top layer of its wall,
 /// plus half a spacing; t̂ the tangential part of the colour's gradient at the mirror point
-/// x_w + 2d n̂_f.
-/// θ is clamped to [15°, 165°] (cot θ ≤ 3.7).
+/// x_w + 2d n̂_f. θ is clamped to [15°, 165°] (cot θ ≤ 3.7).
 fn mapped_point<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, cells: &CellList<D>, w: usize, c: &[Real]) -> Option<Mapped<D>>
 where
     Dim<D>: DimOps,
@@ -239,9 +238,9 @@ where
     }
     let support2 = (K::SUPPORT * hw) * (K::SUPPORT * hw);
     // Away from the interface (one uniform colour over the fluid of the whole neighbour
-    // list, which reaches a skin beyond the support) the wall keeps its Shepard colour.
-    // The depth is the wall's own geometry (dummy particles do not move): the height of the
-    // top layer of the same wall within reach, plus half a spacing.
+    // list, which reaches a skin beyond the support) the wall keeps its Shepard colour. The
+    // depth is the wall's own geometry, since dummy particles do not move (one taken from the
+    // nearest fluid particle made the contact lines wander).
     let (mut reach, mut top, mut first, mut mixed) = (false, 0.0 as Real, Real::NAN, false);
     for &f in ctx.nbrs.neighbors(w) {
         let f = f as usize;
