@@ -132,6 +132,16 @@ where
         if p.kind[w] != Kind::Wall {
             return;
         }
+        // With one phase in reach (every wall particle away from a contact line) each phase
+        // sees the mixed value: the one phase's own sums are the mixed ones.
+        let mut flowing = ctx.nbrs.neighbors(w).iter().map(|&f| f as usize).filter(|&f| p.kind[f].is_flowing());
+        if let Some(first) = flowing.next() {
+            let ph = p.phase[first];
+            if flowing.all(|f| p.phase[f] == ph) {
+                pw.fill(p.p[w]);
+                return;
+            }
+        }
         for (k, pk) in pw.iter_mut().enumerate() {
             let (sw, sp, _) = fluid_sums::<K, D>(ctx, w, Some(k as u32));
             *pk = if sw > 0.0 { sp / sw } else { p.p[w] };

@@ -909,7 +909,7 @@ where
         // Adhesion and continuation continue the colour into the wetting walls at the contact
         // angle; continuation takes the walls' normals from it as well.
         let continued = self.has_wetting && self.cfg.wetting_model == WettingModel::Continuation;
-        let ghost = self.has_wetting && (self.cfg.wetting_model == WettingModel::Adhesion || continued);
+        let ghost = self.has_wetting && self.cfg.wetting_model != WettingModel::ContactLineForce;
         smoothed_colour::<K, D>(&self.ctx(), &it, &mut c);
         if self.cfg.colour_passes > 0 {
             let mut scratch = std::mem::take(&mut self.scratch_kappa.0);

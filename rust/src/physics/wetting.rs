@@ -199,7 +199,8 @@ where
     colour.par_iter_mut().zip(normal.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(w, (cw, nw))| {
         *nw = VecD::<D>::zeros();
         let Some(m) = mapped_point::<K, D>(ctx, cells, w, c) else { return };
-        let Some((value, g)) = fluid_fit_at::<K, D>(ctx, cells, &m.x, p.h[w], c) else { return };
+        let fit = if m.cot == 0.0 { Some(m.mirror_fit) } else { fluid_fit_at::<K, D>(ctx, cells, &m.x, p.h[w], c) };
+        let Some((value, g)) = fit else { return };
         *cw = value.clamp(0.0, 1.0);
         // The gradient of the continued colour c(x*(x_w)): Jᵀ∇c(x*) with
         // J = I − 2 n̂_f n̂_fᵀ − 2 cot θ t̂ n̂_fᵀ. A straight interface at θ keeps its normal; at
@@ -217,6 +218,8 @@ struct Mapped<const D: usize> {
     cot: Real,
     /// t̂ (zero where the colour does not change along the wall).
     t: VecD<D>,
+    /// The fit (value, gradient) at the mirror point x_w + 2d n̂_f, which is x* where cot = 0.
+    mirror_fit: (Real, VecD<D>),
 }
 
 /// x* of wetting wall particle `w` for the fluid field `c` (None: not a wetting wall, no
@@ -273,13 +276,13 @@ where
     let tn = t.norm();
     let theta = wall_angle(ctx, w);
     if tn <= 1e-3 / hw || (theta - 0.5 * std::f64::consts::PI as Real).abs() <= 1e-6 {
-        return Some(Mapped { x: mirror, cot: 0.0, t: VecD::<D>::zeros() });
+        return Some(Mapped { x: mirror, cot: 0.0, t: VecD::<D>::zeros(), mirror_fit: (c_m, g_m) });
     }
     let min_sin = (15.0 as Real).to_radians().sin();
     let cot = theta.cos() / theta.sin().max(min_sin);
     let t = t / tn;
     let x = mirror + t * (2.0 * depth * cot);
-    ctx.domain.contains(&x).then_some(Mapped { x, cot, t })
+    ctx.domain.contains(&x).then_some(Mapped { x, cot, t, mirror_fit: (c_m, g_m) })
 }
 
 /// Colour-gradient vectors with the contact-angle condition applied, written to `out`.
