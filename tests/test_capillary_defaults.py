@@ -1,6 +1,7 @@
-"""The capillary defaults a scene derives (marangoni.scales.derived_defaults): the background
+"""The defaults a scene derives (marangoni.scales.derived_defaults): the background
 pressure sigma / R (without Marangoni stress, or where an interface ends on a wall) and the
-Laplace start of a Disk drop (only without Marangoni stress)."""
+Laplace start of a Disk drop (only without Marangoni stress); the transport velocity of a
+Marangoni drop is tested in test_interface.py."""
 
 from __future__ import annotations
 
@@ -53,7 +54,8 @@ def test_marangoni_and_explicit_values_keep_zero():
     cfg, parts = drop(marangoni=True).arrays()
     assert [f["background_pressure"] for f in cfg["fluids"]] == [0.0, 0.0]
     assert np.all(parts["density"][parts["phase"] == 1] == 2.0)
-    assert scales.derived_defaults(drop(marangoni=True)) == {}
+    # no capillary default; the drop's only derived default is the transport velocity
+    assert scales.derived_defaults(drop(marangoni=True)) == {"transport_velocity": 0.3, "transport_velocity_drops": ["drop"]}
     # an explicit 0 and an explicit region pressure win
     scene = drop(background_pressure=0.0)
     scene.regions[1].pressure = 1.0
@@ -108,6 +110,12 @@ def test_the_run_prints_and_stores_what_it_derived(tmp_path, capsys):
     with h5py.File(tmp_path / "run.h5") as h:
         meta = h["meta"].attrs["derived_defaults"]
     assert "laplace_start" in (meta if isinstance(meta, str) else meta.decode())
+    sim = drop(marangoni=True).build()
+    sim.run(t_end=2 * sim.dt_limits()["dt"], progress=True, output=tmp_path / "tv.h5")
+    assert "transport velocity (default for a Marangoni drop on moving particles, drop 'drop'): beta = 0.3" in capsys.readouterr().err
+    with h5py.File(tmp_path / "tv.h5") as h:
+        meta = h["meta"].attrs["derived_defaults"]
+    assert '"transport_velocity": 0.3' in (meta if isinstance(meta, str) else meta.decode())
 
 
 def test_a_static_drop_built_with_the_defaults_holds_its_laplace_jump():

@@ -112,7 +112,8 @@ def test_transport_velocity_key_reaches_the_config_and_round_trips():
     assert scene.arrays()[0]["transport_velocity"] == 0.3
     assert load_case_text(scene_to_toml(scene), "w.toml")[0].transport_velocity == 0.3
     assert load_case_text(BASE, "b.toml")[0].transport_velocity is None
-    for bad in ("0.0", "1.5", "true"):
+    assert load_case_text(replace_line(text, "transport_velocity", "transport_velocity = 0.0"), "o.toml")[0].arrays()[0].get("transport_velocity") is None
+    for bad in ("-0.1", "1.5", "true"):
         with pytest.raises(CaseError, match="transport_velocity"):
             load_case_text(replace_line(text, "transport_velocity", f"transport_velocity = {bad}"), "c.toml")
 

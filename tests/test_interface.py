@@ -297,7 +297,8 @@ def test_square_droplet_case_is_small_and_two_phase():
 def test_transport_velocity_goes_to_the_engine_and_bad_settings_are_refused():
     assert "transport_velocity" not in drop_scene().config()
     assert drop_scene(transport_velocity=0.1).config()["transport_velocity"] == 0.1
-    for bad in (0.0, 1.5, -0.1, "0.1", True, float("nan")):
+    assert "transport_velocity" not in drop_scene(transport_velocity=0.0).config()
+    for bad in (1.5, -0.1, "0.1", True, float("nan")):
         with pytest.raises(ValueError, match="transport_velocity"):
             drop_scene(transport_velocity=bad)
     with pytest.raises(ValueError, match="transport_velocity"):
@@ -306,6 +307,42 @@ def test_transport_velocity_goes_to_the_engine_and_bad_settings_are_refused():
     mass = sim.core.mass.sum()
     sim.core.run_until(sim.core.time + 1e-6)
     assert sim.core.mass.sum() == mass and np.isfinite(sim.core.position).all()
+
+
+def _marangoni_scene(shape, **kw):
+    scene = mg.Scene(dim=2, dx=1.0 / 20, domain_min=(0, 0), domain_max=(1, 1), periodic=(True, shape != "cap"),
+                     length_scale=0.25, **kw)
+    if shape == "cap":
+        scene.add_wall("bottom", contact_angle=90.0)
+        scene.add_wall("top")
+    scene.add_fluid(mg.Fluid("air", 1.0, 0.1, conductivity=1.0, heat_capacity=1.0))
+    scene.add_fluid(mg.Fluid("oil", 1.0, 0.1, conductivity=1.0, heat_capacity=1.0))
+    scene.add_region("air", mg.Box((0, 0), (1, 1)), temperature=lambda x: 300.0 + x[:, 1])
+    drop = {"disk": mg.Disk((0.5, 0.5), 0.25), "cap": mg.Cap("bottom", [0.5], 0.25, 90.0),
+            "layer": mg.Box((0, 0), (1, 0.5))}[shape]
+    scene.add_region("oil", drop, temperature=lambda x: 300.0 + x[:, 1])
+    scene.add_interface(("air", "oil"), 1.0, dtension_dT=-0.01, T_ref=300.5)
+    return scene
+
+
+def test_a_marangoni_drop_gets_the_transport_velocity_by_default_and_says_so():
+    from marangoni.scales import MARANGONI_DROP_TRANSPORT_VELOCITY, derived_defaults, format_derived_defaults
+
+    scene = _marangoni_scene("disk")
+    assert scene.config()["transport_velocity"] == MARANGONI_DROP_TRANSPORT_VELOCITY == 0.3
+    d = derived_defaults(scene)
+    assert d["transport_velocity"] == 0.3 and d["transport_velocity_drops"] == ["oil"]
+    assert "beta = 0.3" in format_derived_defaults(d) and "'oil'" in format_derived_defaults(d)
+    # the user's value wins, 0 turns it off, and neither is reported as derived
+    for beta, expect in ((0.05, 0.05), (0.0, None)):
+        s = _marangoni_scene("disk", transport_velocity=beta)
+        assert s.config().get("transport_velocity") == expect and "transport_velocity" not in derived_defaults(s)
+    # off where it was measured to hurt or cannot act: a flat layer, a wall-bound cap, a drop
+    # without a Marangoni stress, held particles
+    assert "transport_velocity" not in _marangoni_scene("layer").config()
+    assert "transport_velocity" not in _marangoni_scene("cap").config()
+    assert "transport_velocity" not in drop_scene().config()
+    assert "transport_velocity" not in _marangoni_scene("disk", formulation="paper", advection=False).config()
 
 
 def test_particle_shifting_goes_to_the_engine_and_bad_settings_are_refused():

@@ -107,7 +107,8 @@ def test_drop_migration_with_the_laplace_gauge_box_study():
 def test_ma_bothe_drop_reaches_a_steady_plateau():
     # Herrmann / Ma & Bothe: Re = Ma = 0.72, property ratios 0.5. The terminal velocity is
     # steady; before the closed-interface balance the CSF's own net force swung it by +-50 %
-    # (0.166-0.258 U_ref at this size), with it the plateau holds within 13 % (measured).
+    # (0.166-0.258 U_ref at this size), with it the plateau holds within 13 % (measured; 10 %
+    # and 0.205 U_ref with the Marangoni drop's default transport velocity, 0.185 without).
     row = run_ma_bothe(resolution=6, variant="box8")
     t = np.asarray(row["time_history_over_t_ref"])
     v = np.asarray(row["velocity_history_over_U_ref"])[t >= 1.5]
@@ -115,6 +116,21 @@ def test_ma_bothe_drop_reaches_a_steady_plateau():
     assert (v.max() - v.min()) / v.mean() < 0.2, v
     # a confined box of 8 R at R = 6 dx: below the unbounded 0.2222 U_ref, not far below
     assert 0.7 < row["U_over_U_ref"] / row["U_2D_over_U_ref"] < 1.05, row
+
+
+def test_ma_bothe_plateau_holds_to_ten_reference_times_with_the_defaults():
+    # Issue 19 items 6 and 9: on moving particles the drop used to decay to half its speed by
+    # 10 t_ref (0.106 U_ref here, 6 dx, 12 R box, with transport_velocity = 0). The Scene's
+    # default transport velocity for a Marangoni drop holds it: measured 0.190 U_ref (0.85 of
+    # the creeping-flow 0.2222) over the last 30 %, 0.89 of its 1.5-4 t_ref mean (0.54 without);
+    # 0.212 / 0.220 at 8 / 12 dx. 6 dx is the coarsest drop the scheme resolves; its 4 t_ref
+    # plateau is 0.83-0.92 of the reference.
+    row = run_ma_bothe(resolution=6, variant="box12", t_end=10.0)
+    t = np.asarray(row["time_history_over_t_ref"])
+    v = np.asarray(row["velocity_history_over_U_ref"])
+    early = v[(t >= 1.5) & (t <= 4.0)].mean()
+    assert row["U"] / row["U_2D"] > 0.75, row["U_over_U_ref"]
+    assert row["U_over_U_ref"] > 0.8 * early, (row["U_over_U_ref"], early)  # no decay (was 0.55 of it)
 
 
 def test_simulation_prints_and_stores_dimensionless_groups(tmp_path, capsys):

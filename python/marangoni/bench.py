@@ -98,7 +98,7 @@ def _drop_box(particles: int, threads: int, thermal: bool, walls: bool = False, 
     scene = Scene(dim=2, dx=dx, domain_min=(0.0, 0.0), domain_max=(1.0, 1.0), periodic=(True, not walls),
                   threads=threads, length_scale=0.25, formulation=formulation, smoothing=smoothing,
                   particle_shifting={"density_gradient": 0.1} if shifting else None,
-                  transport_velocity=0.1 if transport else None)
+                  transport_velocity=0.1 if transport else 0.0)  # 0: off, as before the Marangoni-drop default
     if walls:
         for wall_side in ("bottom", "top"):
             scene.add_wall(wall_side, contact_angle=90.0 if wetting else None)

@@ -30,8 +30,9 @@ A case file holds one scene and its run options, in SI units::
     curvature_passes = 3     # across-band curvature sweeps before the CSF force (0 = eq 16 as
                              # printed; default 3 above density ratio 10, else 0)
     colour_passes = 2        # further Shepard sweeps of the colour before the CSF normal
-    transport_velocity = 0.3 # beta in (0, 1] of the transport velocity (Adami, Hu & Adams 2013):
-                             # background pressure beta rho0 c0^2 in the advection only (default off)
+    transport_velocity = 0.3 # beta in [0, 1] of the transport velocity (Adami, Hu & Adams 2013):
+                             # background pressure beta rho0 c0^2 in the advection only; 0 = off;
+                             # default 0.3 for a Disk/Polar drop with a Marangoni stress, else off
     length_scale = 2.5e-4    # drop radius R [m] for the default sound speed with an interface
                              # (default: the smallest disk radius among the regions)
 
@@ -499,7 +500,7 @@ def _parse(text: str, path: str, variant: str | None = None, resolution: float |
     if "colour_passes" in sim:
         kw["colour_passes"] = rd.number(S, None, ["colour_passes"], sim["colour_passes"], lo=0, hi=10, integer=True)
     if "transport_velocity" in sim:
-        kw["transport_velocity"] = num("transport_velocity", lo=0.0, lo_open=True, hi=1.0)
+        kw["transport_velocity"] = num("transport_velocity", lo=0.0, hi=1.0)
     if "wetting_model" in sim:
         kw["wetting_model"] = rd.choice(S, None, ["wetting_model"], sim["wetting_model"], list(WETTING_MODELS))
     if "wetting_blend" in sim:

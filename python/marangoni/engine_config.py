@@ -60,7 +60,7 @@ from . import lattice, thermal, wetting
 from .boundaries import buffer_config, buffers, wall_slip
 from .checks import err, finite
 from .materials import Fluid
-from .scales import laplace_start_pressures, resolved_colour_passes, resolved_curvature_passes, resolved_fluids
+from .scales import laplace_start_pressures, resolved_colour_passes, resolved_curvature_passes, resolved_fluids, resolved_transport_velocity
 from .shapes import side_axes
 
 __all__ = ["KERNELS", "SMOOTHING", "FORMULATIONS", "WETTING_MODELS", "DEFAULT_CSF_THRESHOLD", "KERNEL_SUPPORT",
@@ -123,13 +123,14 @@ def parse_cfl(cfl: Mapping[str, float] | None) -> dict[str, float]:
 
 def parse_transport_velocity(beta: float | None, advection: bool) -> float | None:
     """beta of the transport-velocity formulation (background pressure beta rho0 c0^2 in the
-    advection velocity only, Adami, Hu & Adams 2013); None: off."""
+    advection velocity only, Adami, Hu & Adams 2013); 0: off; None: the scene's default
+    (scales.resolved_transport_velocity)."""
     if beta is None:
         return None
-    if isinstance(beta, bool) or not isinstance(beta, (int, float)) or not (0.0 < float(beta) <= 1.0):
-        raise err("transport_velocity", beta, "None or a number in (0, 1] (beta of the background pressure beta rho0 c0^2)")
-    if not advection:
-        raise err("transport_velocity", beta, "None when advection is off (fixed particles are not transported)")
+    if isinstance(beta, bool) or not isinstance(beta, (int, float)) or not (0.0 <= float(beta) <= 1.0):
+        raise err("transport_velocity", beta, "None (the default), 0 (off) or a number in (0, 1] (beta of the background pressure beta rho0 c0^2)")
+    if not advection and float(beta) > 0.0:
+        raise err("transport_velocity", beta, "None or 0 when advection is off (fixed particles are not transported)")
     return float(beta)
 
 
@@ -188,8 +189,8 @@ def config(scene: Any, fluids: list[Fluid] | None = None) -> dict[str, Any]:
         config["advection"] = False
     if scene.particle_shifting is not None:
         config["particle_shifting"] = dict(scene.particle_shifting)
-    if scene.transport_velocity is not None:
-        config["transport_velocity"] = scene.transport_velocity
+    if (beta := resolved_transport_velocity(scene)) is not None:
+        config["transport_velocity"] = beta
     if scene.viscous_transpose:
         config["viscous_transpose"] = True
     if scene.interfaces:

@@ -55,7 +55,8 @@ __all__ = [
     "CONTACT_LINE_SPURIOUS_CA", "CONTACT_LINE_FLOW_MULTIPLE", "contact_line_warnings", "interface_meets_wall",
     "flat_interface_viscosity_ratio", "held_interface_warnings", "scene_warnings",
     "INTERFACE_BACKGROUND_PRESSURE", "has_marangoni", "derived_background_pressure", "laplace_start_pressures",
-    "derived_defaults", "format_derived_defaults", "MIN_OHNESORGE", "MIN_OHNESORGE_RATIO", "low_ohnesorge_warnings",
+    "derived_defaults", "format_derived_defaults", "MARANGONI_DROP_TRANSPORT_VELOCITY", "marangoni_drops",
+    "resolved_transport_velocity", "MIN_OHNESORGE", "MIN_OHNESORGE_RATIO", "low_ohnesorge_warnings",
 ]
 
 #: Sweeps of the across-band curvature average (``Scene.curvature_passes``) used by default
@@ -175,14 +176,48 @@ def laplace_start_pressures(scene: Any) -> dict[int, float]:
     return out
 
 
+#: beta of the transport velocity (``Scene.transport_velocity``) a drop with a Marangoni stress
+#: gets on moving particles by default (:func:`resolved_transport_velocity`).  Measured
+#: (docs/validation.md, seventeenth session, twenty-ninth and thirty-second stops): at 0.3 the
+#: Ma & Bothe drop holds 0.212 U_ref (-4.6 %) to 10 t_ref where it decays to half without, and
+#: the paper's case A migrates (0.97-0.99 U_2D against 0.27-0.42); 0.1 holds Ma & Bothe to
+#: 0.203.  A drop's circulation strains the band around its poles while the Laplace pressure
+#: inside it times the kernel-sum error Sum (V_i^2 + V_j^2) grad W resists the circulation; the
+#: transport velocity moves the particles against exactly that sum.  Flat layers keep it off
+#: (the Pendse-Esmaeeli channel's |u| error rises from 33 to 103 % at 0.3), and so do drops
+#: without a Marangoni stress (a static drop's spurious currents rise 2-3x at 20 dx).
+MARANGONI_DROP_TRANSPORT_VELOCITY = 0.3
+
+
+def marangoni_drops(scene: Any) -> list[str]:
+    """The fluids of free drops (Disk or Polar regions, not wall-bound Caps) that meet another
+    fluid at an interface with a Marangoni stress (dtension_dT != 0)."""
+    marangoni = {f for i in scene.interfaces if i.dtension_dT != 0.0 and i.tension > 0.0 for f in i.fluids}
+    return sorted({r.fluid for r in scene.regions if isinstance(r.shape, (Disk, Polar)) and r.fluid in marangoni})
+
+
+def resolved_transport_velocity(scene: Any) -> float | None:
+    """``transport_velocity`` (0 = off), or its default: :data:`MARANGONI_DROP_TRANSPORT_VELOCITY`
+    on moving particles when the scene has a :func:`marangoni_drops` drop, else off (None)."""
+    if scene.transport_velocity is not None:
+        return scene.transport_velocity or None
+    if scene.advection and marangoni_drops(scene):
+        return MARANGONI_DROP_TRANSPORT_VELOCITY
+    return None
+
+
 def derived_defaults(scene: Any) -> dict[str, Any]:
-    """The capillary defaults the scene derived (empty when none applies): the background
-    pressure of every fluid left at None, and the regions' Laplace starts."""
+    """The defaults the scene derived (empty when none applies): the background pressure of
+    every fluid left at None, the regions' Laplace starts, and the transport velocity of a
+    Marangoni drop."""
+    out: dict[str, Any] = {}
+    if scene.transport_velocity is None and (beta := resolved_transport_velocity(scene)) is not None:
+        out["transport_velocity"] = beta
+        out["transport_velocity_drops"] = marangoni_drops(scene)
     if not _background_applies(scene):
-        return {}
+        return out
     bg = {f.name: derived_background_pressure(scene, f) for f in scene.fluids if f.background_pressure is None}
     starts = {f"region[{k}] '{scene.regions[k].fluid}'": p for k, p in laplace_start_pressures(scene).items()}
-    out: dict[str, Any] = {}
     if any(v > 0.0 for v in bg.values()):
         out["background_pressure"] = bg
         out["background_pressure_sigma_over_R"] = INTERFACE_BACKGROUND_PRESSURE
@@ -201,6 +236,10 @@ def format_derived_defaults(d: Mapping[str, Any]) -> str:
     if d.get("laplace_start"):
         names = ", ".join(f"{n} {p:.4g} Pa" for n, p in d["laplace_start"].items())
         lines.append(f"Laplace start (default, (D-1) sigma/R above the background): {names}")
+    if d.get("transport_velocity"):
+        drops = ", ".join(f"'{n}'" for n in d["transport_velocity_drops"])
+        lines.append(f"transport velocity (default for a Marangoni drop on moving particles, drop {drops}): "
+                     f"beta = {d['transport_velocity']:g}; transport_velocity = 0 turns it off")
     return "\n".join(lines)
 
 

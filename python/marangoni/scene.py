@@ -71,9 +71,11 @@ class Scene:
         2006); default (None): ``"hu_adams"`` with an interface, else ``"paper"``.
     particle_shifting: ``{"density_gradient": A_rho, "concentration": A_C}``, A_rho in [0, 1], A_C
         in [0, 0.02]: interface-aware Fickian shifting after each drift (Lind et al. 2012); None: off.
-    transport_velocity: beta in (0, 1] of the transport-velocity formulation (Adami, Hu & Adams
+    transport_velocity: beta in [0, 1] of the transport-velocity formulation (Adami, Hu & Adams
         2013): a background pressure beta rho0 c0^2 moves the particles (not the momentum) towards
-        an even spacing; None: off (the default). Measured in docs/validation.md (seventeenth
+        an even spacing; 0: off; None (the default): 0.3 on moving particles for a free drop
+        (Disk or Polar region) with a Marangoni stress, else off (scales.resolved_transport_velocity,
+        printed at start-up and stored in /meta). Measured in docs/validation.md (seventeenth
         session): it holds the Ma & Bothe drop's speed to 10 t_ref at beta = 0.3 and lowers the
         two-layer channel's error at 0.03, but raises a static drop's spurious currents.
     csf_threshold: the CSF normal threshold, xi = csf_threshold / h (paper eq 15).

@@ -580,7 +580,7 @@ class DropMigrationParams(ValidationParams):
     t_end: float = param(4.0, "R^2/nu", "simulated time", gt=0)
     viscosity_ratio: float = param(1.0, "", "mu_drop / mu_outer", gt=0)
     conductivity_ratio: float = param(1.0, "", "k_drop / k_outer", gt=0)
-    transport_velocity: float | None = param(None, "", "beta of the transport-velocity formulation (Scene.transport_velocity; none: off)", gt=0.0, le=1.0)
+    transport_velocity: float | None = param(None, "", "beta of the transport-velocity formulation (Scene.transport_velocity; none: the Scene's default, 0: off)", ge=0.0, le=1.0)
 
     def reference(self, variant: str | None = None) -> dict[str, Any]:
         mu_d, k_d = self.mu * self.viscosity_ratio, self.k * self.conductivity_ratio
@@ -721,7 +721,7 @@ class MaBotheParams(ValidationParams):
     sigma_0: float = param(0.01, "N/m", "surface tension at T_mid", gt=0)
     T_mid: float = param(290.0, "K", "temperature at mid-height (T_ref)", gt=0)
     t_end: float = param(4.0, "R/U_ref", "simulated time", gt=0)
-    transport_velocity: float | None = param(None, "", "beta of the transport-velocity formulation (Scene.transport_velocity; none: off)", gt=0.0, le=1.0)
+    transport_velocity: float | None = param(None, "", "beta of the transport-velocity formulation (Scene.transport_velocity; none: the Scene's default, 0: off)", ge=0.0, le=1.0)
 
     def reference(self, variant: str | None = None) -> dict[str, Any]:
         U_ref = abs(self.sigma_T) * self.G * self.R / self.mu

@@ -208,12 +208,12 @@ class StepParams(ValidationParams):
     """The time-step knobs of the stability map (issue 23, ``marangoni.stability_map``): one
     limit's CFL factor (or all of them) times ``cfl_scale``, every fluid's sound speed (given,
     or the Scene's default) times ``sound_speed_scale``, and the transport velocity's beta.  At
-    1, 1 and None the scene is untouched."""
+    1, 1 and None the scene is untouched (None: the Scene's own transport-velocity default)."""
 
     cfl_limit: str = param("all", "", "the limit whose CFL factor cfl_scale multiplies", choices=CFL_LIMITS)
     cfl_scale: float = param(1.0, "", "multiplier of the default CFL factor(s) (the engine allows up to 4 x)", ge=0.0625, le=4.0)
     sound_speed_scale: float = param(1.0, "", "multiplier of every fluid's sound speed", ge=0.125, le=8.0)
-    transport_velocity: float | None = param(None, "", "beta of the transport-velocity formulation (Scene.transport_velocity; none: off)", gt=0.0, le=1.0)
+    transport_velocity: float | None = param(None, "", "beta of the transport-velocity formulation (Scene.transport_velocity; none: the Scene's default, 0: off)", ge=0.0, le=1.0)
 
     def __post_init__(self) -> None:
         super().__post_init__()
