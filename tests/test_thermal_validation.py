@@ -130,7 +130,7 @@ def test_ma_bothe_plateau_holds_to_ten_reference_times_with_the_defaults():
     v = np.asarray(row["velocity_history_over_U_ref"])
     early = v[(t >= 1.5) & (t <= 4.0)].mean()
     assert row["U"] / row["U_2D"] > 0.75, row["U_over_U_ref"]
-    assert row["U_over_U_ref"] > 0.8 * early, (row["U_over_U_ref"], early)  # no decay (was 0.55 of it)
+    assert row["U_over_U_ref"] > 0.8 * early, (row["U_over_U_ref"], early)  # no decay (0.54 of it without)
 
 
 def test_simulation_prints_and_stores_dimensionless_groups(tmp_path, capsys):
