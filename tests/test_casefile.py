@@ -118,6 +118,16 @@ def test_transport_velocity_key_reaches_the_config_and_round_trips():
             load_case_text(replace_line(text, "transport_velocity", f"transport_velocity = {bad}"), "c.toml")
 
 
+def test_viscous_form_key_reaches_the_config_and_round_trips():
+    text, _ = insert_after(BASE, "velocity_scale = 1.0", 'viscous_form = "central"')
+    scene, _ = load_case_text(text, "v.toml")
+    assert scene.viscous_form == "central" and scene.arrays()[0]["viscous_central"] is True
+    assert load_case_text(scene_to_toml(scene), "w.toml")[0].viscous_form == "central"
+    assert load_case_text(BASE, "b.toml")[0].viscous_form is None
+    with pytest.raises(CaseError, match="viscous_form"):
+        load_case_text(replace_line(text, "viscous_form", 'viscous_form = "stress"'), "c.toml")
+
+
 def test_shipped_cases_parse_and_are_small():
     names = dict(list_cases())
     assert {"poiseuille", "hydrostatic"} <= set(names)

@@ -134,14 +134,18 @@ def test_viscous_enough_or_low_density_ratio_scenes_do_not_warn():
     assert scales.low_ohnesorge_warnings(drop_in((100.0, 1.8e-5), WATER, 0.07)) == []
 
 
-@pytest.mark.xfail(strict=True, raises=mg.InstabilityError,
+@pytest.mark.xfail(strict=True, raises=(mg.InstabilityError, AssertionError),
                    reason="issue 19 item 1: a low-viscosity drop at density ratio ~1000 (water in air) is not held")
-def test_water_in_air_runs_one_millisecond():
-    # Measured: InstabilityError at step 8 803 (t = 0.43 ms) with the defaults: it stops with a
-    # named error, not NaNs. When this passes, LowOhnesorgeWarning's threshold is to be re-measured.
+def test_water_in_air_runs_one_millisecond_within_one_percent_density_variation():
+    # Measured with the defaults: the Laplacian viscous form stopped with InstabilityError at
+    # t = 0.43 ms (step 8 803); the central form, the default here since the thirty-third stop
+    # (viscosity ratio 56), reaches 1 ms at 9.1 % density variation (max |u| 4.4 m/s) and
+    # stops at 1.21 ms. Both stop with a named error, not NaNs. When this passes,
+    # LowOhnesorgeWarning's threshold is to be re-measured.
     pytest.importorskip("marangoni._core")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", mg.LowOhnesorgeWarning)
         sim = drop_in(AIR, WATER, 0.07).build()
     sim.core.run_until(1e-3)
     assert math.isfinite(sim.diagnostics()["kinetic_energy"])
+    assert sim.diagnostics()["density_variation"] <= 0.01

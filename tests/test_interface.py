@@ -345,6 +345,42 @@ def test_a_marangoni_drop_gets_the_transport_velocity_by_default_and_says_so():
     assert "transport_velocity" not in _marangoni_scene("disk", formulation="paper", advection=False).config()
 
 
+def _two_viscosity_scene(mu_oil, **kw):
+    scene = mg.Scene(dim=2, dx=1.0 / 20, domain_min=(0, 0), domain_max=(1, 1), periodic=(True, True), **kw)
+    scene.add_fluid(mg.Fluid("air", 1.0, 0.1))
+    scene.add_fluid(mg.Fluid("oil", 1.0, mu_oil))
+    scene.add_region("air", mg.Box((0, 0), (1, 1)))
+    scene.add_region("oil", mg.Disk((0.5, 0.5), 0.25))
+    scene.add_interface(("air", "oil"), 1.0)
+    return scene
+
+
+def test_a_viscosity_jump_gets_the_central_viscous_form_by_default_and_says_so():
+    from marangoni.scales import derived_defaults, format_derived_defaults
+
+    scene = _two_viscosity_scene(0.3)
+    assert scene.config()["viscous_central"] is True
+    d = derived_defaults(scene)
+    assert d["viscous_form"] == "central" and d["viscous_form_jumps"] == [["air", "oil", pytest.approx(3.0)]]
+    assert "'oil'/'air' mu ratio 3" in format_derived_defaults(d) and "viscous_form = 'laplacian'" in format_derived_defaults(d)
+    # equal viscosities: the Laplacian form, which has the same divergence there
+    assert "viscous_central" not in _two_viscosity_scene(0.1).config()
+    assert "viscous_form" not in derived_defaults(_two_viscosity_scene(0.1))
+    # the user's choice wins and is not reported as derived
+    for form, expect in (("laplacian", None), ("central", True)):
+        s = _two_viscosity_scene(0.3, viscous_form=form)
+        assert s.config().get("viscous_central") == expect and "viscous_form" not in derived_defaults(s)
+    assert _two_viscosity_scene(0.1, viscous_form="central").config()["viscous_central"] is True
+    # the older correction asked for explicitly: it is kept and the central form is not added
+    # on top of it (both carry (grad v)^T grad mu); asking for both is refused
+    s = _two_viscosity_scene(0.3, viscous_transpose=True)
+    assert s.config()["viscous_transpose"] is True and "viscous_central" not in s.config()
+    with pytest.raises(ValueError, match="viscous_transpose = True: must be False with viscous_form = 'central'"):
+        _two_viscosity_scene(0.3, viscous_transpose=True, viscous_form="central")
+    with pytest.raises(ValueError, match="viscous_form = 'stress': must be one of laplacian, central"):
+        _two_viscosity_scene(0.3, viscous_form="stress")
+
+
 def test_particle_shifting_goes_to_the_engine_and_bad_settings_are_refused():
     assert "particle_shifting" not in drop_scene().config()
     scene = drop_scene(particle_shifting={"density_gradient": 1.0})

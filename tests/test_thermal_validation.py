@@ -9,6 +9,7 @@ pytest.importorskip("marangoni._core")
 import marangoni as mg  # noqa: E402
 from marangoni import thermal as th  # noqa: E402
 from marangoni.validate_thermal import flat_interface_viscosity_ratio  # noqa: E402
+from marangoni.validate_thermal import DropMigrationParams  # noqa: E402
 from marangoni.validate_thermal import (  # noqa: E402
     run_drop_migration, run_ma_bothe, run_pendse_esmaeeli, run_thermocapillary_edge, run_two_slab, run_wall_conduction)
 
@@ -62,14 +63,16 @@ def test_held_unequal_layers_keep_the_fluid_on_its_side():
     # 'unequal': b = 1.5 a, k_top/k_bottom = 0.5 and mu_top/mu_bottom = 0.292, the ratio at which
     # the flat interface balances the normal stress, so held particles are a valid model.
     # The interface carries the normal viscous stress jump 2[mu] dv/dy only with the
-    # (grad v)^T grad mu term: without it the cos mode of v beside the interface was -0.10
-    # U_max off the exact field (fluid crossing the interface), with it 0.003.
+    # (grad v)^T grad mu term, which the Scene's default central viscous form carries for
+    # unequal viscosities: with the Laplacian form alone the cos mode of v beside the interface
+    # was -0.10 U_max off the exact field (fluid crossing the interface), with the central form
+    # 0.004 (0.003 with the older viscous_transpose correction).
     row = run_pendse_esmaeeli(resolution=10, variant="unequal/eulerian")
     assert row["b_over_a"] == 1.5 and row["mu_top_over_bottom"] == pytest.approx(0.2922, abs=1e-4), row
     assert abs(row["interface_crossing"]) < 0.03, row
     assert row["error"] < 0.01, row
     # first order from the CSF band as for k1/eulerian (|u| 10.8 %, U_max 10.6 % at 10 across);
-    # measured 12.5 / 9.1 % here, 7.6 / 4.3 % at 20 across
+    # measured 13.7 / 8.9 % here (12.5 / 9.1 % with viscous_transpose, 7.6 / 4.3 % at 20 across)
     assert row["error_u"] < 0.15 and row["error_Umax"] < 0.12, row
 
 
@@ -116,6 +119,21 @@ def test_ma_bothe_drop_reaches_a_steady_plateau():
     assert (v.max() - v.min()) / v.mean() < 0.2, v
     # a confined box of 8 R at R = 6 dx: below the unbounded 0.2222 U_ref, not far below
     assert 0.7 < row["U_over_U_ref"] / row["U_2D_over_U_ref"] < 1.05, row
+
+
+def test_a_viscous_drop_migrates_at_the_newtonian_stress_balance():
+    # The Laplacian viscous form's jump condition [mu dv/dn] = -f leaves out [mu] kappa u_t of
+    # the Newtonian tangential stress; in the 2D stream-function solution that slows a drop of
+    # viscosity ratio lam to 4 (1 + lam) / (2 + 6 lam) = 0.80 of U_2D at lam = 3 (docs/physics.md).
+    # The Scene's default for unequal viscosities, the central form, carries it. Measured at
+    # R = 8 dx (10 R box, 4 R^2/nu): central 1.097 U_2D (1.052 at 10 dx, 0.998 at 15 dx),
+    # Laplacian 0.947, a ratio of 0.864 (0.852 at 10 dx).
+    P = DropMigrationParams(viscosity_ratio=3.0)
+    central = run_drop_migration(resolution=8, variant="box10", surface_force=False, params=P)
+    laplacian = run_drop_migration(resolution=8, variant="box10", surface_force=False,
+                                   params=P.replace(viscous_form="laplacian"))
+    assert abs(central["U_over_U2D"] - 1.0) < 0.12, central
+    assert abs(laplacian["U"] / central["U"] - 0.80) < 0.08, (laplacian["U_over_U2D"], central["U_over_U2D"])
 
 
 def test_ma_bothe_plateau_holds_to_ten_reference_times_with_the_defaults():

@@ -60,7 +60,7 @@ from . import lattice, thermal, wetting
 from .boundaries import buffer_config, buffers, wall_slip
 from .checks import err, finite
 from .materials import Fluid
-from .scales import laplace_start_pressures, resolved_colour_passes, resolved_curvature_passes, resolved_fluids, resolved_transport_velocity
+from .scales import laplace_start_pressures, resolved_colour_passes, resolved_curvature_passes, resolved_fluids, resolved_transport_velocity, resolved_viscous_form
 from .shapes import side_axes
 
 __all__ = ["KERNELS", "SMOOTHING", "FORMULATIONS", "WETTING_MODELS", "DEFAULT_CSF_THRESHOLD", "KERNEL_SUPPORT",
@@ -193,6 +193,8 @@ def config(scene: Any, fluids: list[Fluid] | None = None) -> dict[str, Any]:
         config["transport_velocity"] = beta
     if scene.viscous_transpose:
         config["viscous_transpose"] = True
+    if resolved_viscous_form(scene) == "central":
+        config["viscous_central"] = True
     if scene.interfaces:
         index = {f.name: k for k, f in enumerate(fluids)}
         config["interfaces"] = [

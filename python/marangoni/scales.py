@@ -57,6 +57,7 @@ __all__ = [
     "INTERFACE_BACKGROUND_PRESSURE", "has_marangoni", "derived_background_pressure", "laplace_start_pressures",
     "derived_defaults", "format_derived_defaults", "MARANGONI_DROP_TRANSPORT_VELOCITY", "marangoni_drops",
     "resolved_transport_velocity", "MIN_OHNESORGE", "MIN_OHNESORGE_RATIO", "low_ohnesorge_warnings",
+    "VISCOUS_FORMS", "viscosity_jumps", "resolved_viscous_form",
 ]
 
 #: Sweeps of the across-band curvature average (``Scene.curvature_passes``) used by default
@@ -206,14 +207,44 @@ def resolved_transport_velocity(scene: Any) -> float | None:
     return None
 
 
+#: Scene.viscous_form values: the Laplacian pair form div(mu grad v), or the central one.
+VISCOUS_FORMS = ("laplacian", "central")
+
+
+def viscosity_jumps(scene: Any) -> list[tuple[str, str, float]]:
+    """The interfaces whose two fluids differ in viscosity, as (fluid, fluid, mu ratio): the
+    ratio second over first at the interface's T_ref (293.15 K when it has none)."""
+    out = []
+    for it in scene.interfaces:
+        T = it.T_ref if getattr(it, "T_ref", 0.0) else 293.15
+        a, b = (value_at(scene.fluid(name).viscosity, T) for name in it.fluids)
+        if a != b:
+            out.append((it.fluids[0], it.fluids[1], b / a if a > 0.0 else math.inf))
+    return out
+
+
+def resolved_viscous_form(scene: Any) -> str:
+    """``viscous_form``, or its default: ``"central"`` when an interface joins fluids of
+    different viscosity (:func:`viscosity_jumps`) and ``viscous_transpose`` is off, else
+    ``"laplacian"`` (where mu is uniform both forms have the same divergence, to O(div v))."""
+    if scene.viscous_form is not None:
+        return scene.viscous_form
+    if not scene.viscous_transpose and viscosity_jumps(scene):
+        return "central"
+    return "laplacian"
+
+
 def derived_defaults(scene: Any) -> dict[str, Any]:
     """The defaults the scene derived (empty when none applies): the background pressure of
-    every fluid left at None, the regions' Laplace starts, and the transport velocity of a
-    Marangoni drop."""
+    every fluid left at None, the regions' Laplace starts, the transport velocity of a
+    Marangoni drop and the central viscous form where the viscosity jumps."""
     out: dict[str, Any] = {}
     if scene.transport_velocity is None and (beta := resolved_transport_velocity(scene)) is not None:
         out["transport_velocity"] = beta
         out["transport_velocity_drops"] = marangoni_drops(scene)
+    if scene.viscous_form is None and resolved_viscous_form(scene) == "central":
+        out["viscous_form"] = "central"
+        out["viscous_form_jumps"] = [[a, b, ratio] for a, b, ratio in viscosity_jumps(scene)]
     if not _background_applies(scene):
         return out
     bg = {f.name: derived_background_pressure(scene, f) for f in scene.fluids if f.background_pressure is None}
@@ -236,6 +267,10 @@ def format_derived_defaults(d: Mapping[str, Any]) -> str:
     if d.get("laplace_start"):
         names = ", ".join(f"{n} {p:.4g} Pa" for n, p in d["laplace_start"].items())
         lines.append(f"Laplace start (default, (D-1) sigma/R above the background): {names}")
+    if d.get("viscous_form"):
+        jumps = ", ".join(f"'{b}'/'{a}' mu ratio {r:.3g}" for a, b, r in d["viscous_form_jumps"])
+        lines.append(f"viscous form (default where an interface joins fluids of different viscosity, {jumps}): "
+                     "central, the Newtonian stress jump at the interface; viscous_form = 'laplacian' turns it off")
     if d.get("transport_velocity"):
         drops = ", ".join(f"'{n}'" for n in d["transport_velocity_drops"])
         lines.append(f"transport velocity (default for a Marangoni drop on moving particles, drop {drops}): "

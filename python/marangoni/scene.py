@@ -84,6 +84,11 @@ class Scene:
         (False, default).
     viscous_transpose: add the (grad v)^T grad mu part of the viscous stress divergence
         (False, default): balances a flat interface where mu jumps.
+    viscous_form: laminar viscosity between fluid particles, ``"laplacian"`` (Morris et al. 1997
+        / Hu & Adams 2006: div(mu grad v)) or ``"central"`` (pair forces along the pair
+        direction: div(mu (grad v + grad v^T)) plus a bulk viscosity, so the stress balance at
+        a curved interface where mu jumps is the Newtonian one); default (None):
+        :func:`marangoni.scales.resolved_viscous_form`, printed at start-up and stored in /meta.
     curvature_passes: sweeps of the across-band curvature average before the CSF force, an
         integer in [0, 10] (0 = eq 16 as printed); default (None): :data:`CURVATURE_PASSES`
         above density ratio :data:`CURVATURE_PASSES_RATIO`, else 0.
@@ -131,6 +136,7 @@ class Scene:
         csf_balance: bool = True,
         laplace_gauge: bool = False,
         viscous_transpose: bool = False,
+        viscous_form: str | None = None,
         curvature_passes: int | None = None,
         colour_passes: int | None = None,
         wetting_blend: float = 1.0,
@@ -170,6 +176,9 @@ class Scene:
         self.csf_balance = _flag("csf_balance", csf_balance)
         self.laplace_gauge = _flag("laplace_gauge", laplace_gauge)
         self.viscous_transpose = _flag("viscous_transpose", viscous_transpose)
+        self.viscous_form = None if viscous_form is None else _choice("viscous_form", viscous_form, scales.VISCOUS_FORMS)
+        if self.viscous_transpose and self.viscous_form == "central":
+            raise _err("viscous_transpose", True, "False with viscous_form = 'central', which already carries (grad v)^T grad mu")
         passes = "None or an integer in [0, 10]"
         self.curvature_passes = None if curvature_passes is None else _count("curvature_passes", curvature_passes, 0, 10, passes)
         self.colour_passes = None if colour_passes is None else _count("colour_passes", colour_passes, 0, 10, passes)

@@ -32,7 +32,7 @@ from typing import Any, Callable, ClassVar
 import numpy as np
 
 from .diagnostics import arrangement_isotropy, interface_gap
-from .scales import flat_interface_viscosity_ratio, ygb_2d_velocity
+from .scales import VISCOUS_FORMS, flat_interface_viscosity_ratio, ygb_2d_velocity
 from .scene import Box, Disk, Fluid, Scene
 from .thermal import Sinusoidal
 from .validation_params import StepParams, ValidationParams, param
@@ -399,8 +399,8 @@ def pendse_esmaeeli_scene(resolution: int = 10, variant: str = "k1", threads: in
     # "/shifting": Lagrangian with the interface-aware particle shifting (PE_SHIFTING).
     eulerian = flavour == "eulerian"
     extra: dict[str, Any] = {"formulation": "paper", "advection": False} if eulerian else {}
-    # the normal viscous stress jump of unequal viscosities (zero and skipped where mu is uniform)
-    extra["viscous_transpose"] = True
+    # unequal viscosities get the Scene's central viscous form, which carries the normal
+    # viscous stress jump 2[mu] dv_n/dn (scales.resolved_viscous_form)
     if flavour == "shifting":
         extra["particle_shifting"] = PE_SHIFTING
     P = params or PendseEsmaeeliParams()
@@ -581,6 +581,7 @@ class DropMigrationParams(ValidationParams):
     viscosity_ratio: float = param(1.0, "", "mu_drop / mu_outer", gt=0)
     conductivity_ratio: float = param(1.0, "", "k_drop / k_outer", gt=0)
     transport_velocity: float | None = param(None, "", "beta of the transport-velocity formulation (Scene.transport_velocity; none: the Scene's default, 0: off)", ge=0.0, le=1.0)
+    viscous_form: str | None = param(None, "", "Scene.viscous_form (none: the Scene's default, central where the viscosities differ)", choices=VISCOUS_FORMS)
 
     def reference(self, variant: str | None = None) -> dict[str, Any]:
         mu_d, k_d = self.mu * self.viscosity_ratio, self.k * self.conductivity_ratio
@@ -649,7 +650,7 @@ def run_drop_migration(resolution: int = 8, variant: str = "box6", threads: int 
     drop_props = (D.rho, D.mu * D.viscosity_ratio, D.k * D.conductivity_ratio, D.cp)
     scene = _migration_scene(dx, Lb, R, G, D.T_mid, {"outer": props, "drop": drop_props}, D.sigma_0, sigma_T,
                              threads=threads, velocity_scale=abs(D.sigma_T) * G * R / D.mu, laplace_gauge=gauge,
-                             transport_velocity=D.transport_velocity)
+                             transport_velocity=D.transport_velocity, viscous_form=D.viscous_form)
     sim = _build(scene)
     core = sim.core
     nu = D.mu / D.rho
@@ -722,6 +723,7 @@ class MaBotheParams(ValidationParams):
     T_mid: float = param(290.0, "K", "temperature at mid-height (T_ref)", gt=0)
     t_end: float = param(4.0, "R/U_ref", "simulated time", gt=0)
     transport_velocity: float | None = param(None, "", "beta of the transport-velocity formulation (Scene.transport_velocity; none: the Scene's default, 0: off)", ge=0.0, le=1.0)
+    viscous_form: str | None = param(None, "", "Scene.viscous_form (none: the Scene's default, central where the viscosities differ)", choices=VISCOUS_FORMS)
 
     def reference(self, variant: str | None = None) -> dict[str, Any]:
         U_ref = abs(self.sigma_T) * self.G * self.R / self.mu
@@ -753,7 +755,7 @@ def run_ma_bothe(resolution: int = 8, variant: str = "box8", threads: int = 0, t
     fluids = {name: tuple(f * getattr(P, key) for key in ("rho", "mu", "k", "cp")) for name, f in (("outer", 1.0), ("drop", q))}
     scene = _migration_scene(dx, Lb, R, G, P.T_mid, fluids, P.sigma_0, P.sigma_T, threads=threads,
                              velocity_scale=U_ref, length_scale=R, laplace_gauge="gauge" in flags,
-                             transport_velocity=P.transport_velocity)
+                             transport_velocity=P.transport_velocity, viscous_form=P.viscous_form)
     sim = _build(scene)
     core = sim.core
     t_stop = P.t_end * R / U_ref

@@ -239,6 +239,13 @@ pub struct Config<const D: usize> {
     /// leave out ([`crate::physics::viscosity::viscous_transpose`]): the normal viscous stress
     /// jump at an interface between fluids of different viscosity.
     pub viscous_transpose: bool,
+    /// Laminar viscosity between fluid particles in the central pair form
+    /// ([`crate::physics::viscosity::central_pair_direction`]), whose continuum limit is the
+    /// divergence of the full Newtonian stress μ(∇v + ∇vᵀ) (plus a bulk viscosity), instead of
+    /// the Laplacian ∇·(μ∇v): with it the tangential stress balance at a curved interface
+    /// between fluids of different viscosity carries the [μ] κ u_t term that the Laplacian form
+    /// leaves out. Wall pairs keep the Laplacian form.
+    pub viscous_central: bool,
     /// Weight of the contact-angle direction on fluid interface particles near a wetting wall
     /// ([`crate::physics::wetting`]): 0 sets it on the wall particles only, 1 blends it fully.
     pub wetting_blend: Real,
@@ -314,6 +321,7 @@ impl<const D: usize> Config<D> {
             csf_balance: true,
             laplace_gauge: false,
             viscous_transpose: false,
+            viscous_central: false,
             wetting_blend: 1.0,
             wetting_model: WettingModel::Adhesion,
             artificial_viscosity: ArtificialViscosity { alpha: 0.0, beta: 0.0 },

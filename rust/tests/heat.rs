@@ -91,7 +91,7 @@ fn corrected_temperature_gradient_is_exact_for_a_linear_field() {
 /// top adiabatic), two fluids (k 0.6 | 2.4, μ 1e-3 | 3e-3, c_p and a source Q per fluid),
 /// jittered positions, random velocities, densities and h (1.0–1.6 dx), T varying on both
 /// axes, pressure work and dissipation on.
-fn stirred_channel(formulation: Formulation, smoothing: SmoothingMode, kernel: KernelKind) -> Simulation<2> {
+fn stirred_channel(formulation: Formulation, smoothing: SmoothingMode, kernel: KernelKind, central: bool) -> Simulation<2> {
     let thermal_fluid = |name: &str, k: f64, mu: f64, cp: f64, q: f64| FluidProps {
         name: name.into(),
         rho0: 1000.0,
@@ -112,6 +112,7 @@ fn stirred_channel(formulation: Formulation, smoothing: SmoothingMode, kernel: K
     cfg.smoothing = smoothing;
     cfg.kernel = kernel;
     cfg.advection = false;
+    cfg.viscous_central = central;
     let mut p = Particles::<2>::with_len(nx * (ny + 2 * nw));
     let mut s: u64 = 12345;
     let mut rnd = || {
@@ -146,7 +147,8 @@ fn stirred_channel(formulation: Formulation, smoothing: SmoothingMode, kernel: K
 
 /// The energy equation written out over all pairs within 2h_i (Cleary & Monaghan 1999
 /// conduction, walls at their wall temperature with the fluid's k; pressure work with
-/// ∇·v_i = Σ_j V_j (v_j − v_i)·∇_iW; the Morris-term dissipation, fluid pairs only; Q).
+/// ∇·v_i = Σ_j V_j (v_j − v_i)·∇_iW; the Morris-term dissipation, fluid pairs only, with
+/// (D + 2)(v_ij·r̂)² for |v_ij|² under the central viscous form; Q).
 fn energy_equation_by_pairs<K: Kernel<2>>(sim: &Simulation<2>) -> Vec<f64> {
     let p = sim.particles();
     let domain = &sim.config().domain;
@@ -169,7 +171,9 @@ fn energy_equation_by_pairs<K: Kernel<2>>(sim: &Simulation<2>) -> Vec<f64> {
                 cond += p.mass[j] / (rhoi * p.rho[j]) * 4.0 * ki * kj / (ki + kj) * (p.temperature[i] - p.temperature[j]) * r_dw / eta2;
                 div_v += p.mass[j] / p.rho[j] * (p.v[j] - p.v[i]).dot(&K::grad(&rij, r, hi));
                 if p.kind[j] != Kind::Wall {
-                    phi -= 0.5 * p.mass[j] * (mui + p.mu[j]) / (rhoi * p.rho[j]) * r_dw / eta2 * (p.v[i] - p.v[j]).norm_squared();
+                    let vij = p.v[i] - p.v[j];
+                    let v2 = if sim.config().viscous_central { 4.0 * vij.dot(&rij).powi(2) / (r * r) } else { vij.norm_squared() };
+                    phi -= 0.5 * p.mass[j] * (mui + p.mu[j]) / (rhoi * p.rho[j]) * r_dw / eta2 * v2;
                 }
             }
             let cp = p.heat_capacity[i];
@@ -186,9 +190,15 @@ fn energy_equation_by_pairs<K: Kernel<2>>(sim: &Simulation<2>) -> Vec<f64> {
 #[test]
 fn the_momentum_pass_gathers_the_energy_equation() {
     for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
-        for (formulation, smoothing) in [(Formulation::Paper, SmoothingMode::Fixed), (Formulation::Paper, SmoothingMode::GradH), (Formulation::HuAdams2006, SmoothingMode::Fixed)] {
-            let tag = format!("{kernel:?} {formulation:?} {smoothing:?}");
-            let mut sim = stirred_channel(formulation, smoothing, kernel);
+        for (formulation, smoothing, central) in [
+            (Formulation::Paper, SmoothingMode::Fixed, false),
+            (Formulation::Paper, SmoothingMode::GradH, false),
+            (Formulation::HuAdams2006, SmoothingMode::Fixed, false),
+            (Formulation::Paper, SmoothingMode::Fixed, true),
+            (Formulation::HuAdams2006, SmoothingMode::Fixed, true),
+        ] {
+            let tag = format!("{kernel:?} {formulation:?} {smoothing:?} central {central}");
+            let mut sim = stirred_channel(formulation, smoothing, kernel, central);
             sim.limits().unwrap(); // computes the rates
             let expected = match kernel {
                 KernelKind::CubicSpline => energy_equation_by_pairs::<CubicSpline>(&sim),

@@ -11,6 +11,7 @@ mod neighbors;
 mod shifting;
 mod simulation;
 mod surface_balance;
+mod viscous_central;
 mod viscous_transpose;
 mod wall_pressure;
 mod wetting;

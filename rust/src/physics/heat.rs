@@ -46,7 +46,8 @@ pub fn conduction_cleary_monaghan1999(vol_j: Real, k_i: Real, k_j: Real, dt_ij: 
 /// their wall temperature, with the fluid's own k), and when switched on the pressure work
 /// −(p/ρ c_p) ∇·v with ∇·v_i = Σ_j V_j (v_j − v_i)·∇_iW_ij, the viscous dissipation
 /// Φ_i = −½ Σ_j m_j (μ_i + μ_j)/(ρ_i ρ_j) r·∇W/(r² + η²) |v_ij|² (the heat the Morris viscous
-/// term takes out of the kinetic energy), and the source Q/(ρ c_p).
+/// term takes out of the kinetic energy; with the central viscous form |v_ij|² becomes
+/// (D + 2)(v_ij·r̂)², the power of its pair force), and the source Q/(ρ c_p).
 #[derive(Clone, Copy)]
 pub struct HeatRow {
     rho: Real,
@@ -57,13 +58,15 @@ pub struct HeatRow {
     cond: Real,
     div_v: Real,
     phi: Real,
+    central: bool,
 }
 
 impl HeatRow {
-    /// Start the sums of particle i.
+    /// Start the sums of particle i; `central`: the momentum pass's viscous form is the central
+    /// one (`Config::viscous_central`), whose dissipation Φ sums.
     #[inline(always)]
-    pub fn new<const D: usize>(p: &Particles<D>, i: usize) -> Self {
-        HeatRow { rho: p.rho[i], t: p.temperature[i], k: p.conductivity[i], mu: p.mu[i], h: p.h[i], cond: 0.0, div_v: 0.0, phi: 0.0 }
+    pub fn new<const D: usize>(p: &Particles<D>, i: usize, central: bool) -> Self {
+        HeatRow { rho: p.rho[i], t: p.temperature[i], k: p.conductivity[i], mu: p.mu[i], h: p.h[i], cond: 0.0, div_v: 0.0, phi: 0.0, central }
     }
 
     /// Add neighbour j (volume V_j = m_j/ρ_j) at r_ij (|r_ij|² = `r2`), with v_ij = v_i − v_j,
@@ -85,7 +88,15 @@ impl HeatRow {
             self.div_v -= vol_j * vij.dot(grad);
         }
         if terms.viscous_dissipation && !is_wall {
-            self.phi -= 0.5 * vol_j * (self.mu + mu_j) * r_dot_grad / (r2 + 0.01 * self.h * self.h) * vij.norm_squared();
+            // grad ∥ r_ij, so (v_ij·r̂)² = (v_ij·grad)² r²/(r·grad)²
+            let v2 = if !self.central {
+                vij.norm_squared()
+            } else if r_dot_grad != 0.0 {
+                (D as Real + 2.0) * vij.dot(grad).powi(2) * r2 / (r_dot_grad * r_dot_grad)
+            } else {
+                0.0
+            };
+            self.phi -= 0.5 * vol_j * (self.mu + mu_j) * r_dot_grad / (r2 + 0.01 * self.h * self.h) * v2;
         }
     }
 

@@ -64,12 +64,14 @@ pub(crate) struct ForceSwitches<const D: usize> {
     pub use_av: bool,
     pub no_slip: bool,
     pub gravity: VecD<D>,
+    /// Fluid–fluid laminar viscosity in the central pair form (`Config::viscous_central`).
+    pub central: bool,
 }
 
 impl<const D: usize> ForceSwitches<D> {
     pub fn of(cfg: &Config<D>) -> Self {
         let av = cfg.artificial_viscosity;
-        ForceSwitches { av, use_av: av.alpha > 0.0 || av.beta > 0.0, no_slip: cfg.wall_slip == WallSlip::NoSlip, gravity: cfg.gravity }
+        ForceSwitches { av, use_av: av.alpha > 0.0 || av.beta > 0.0, no_slip: cfg.wall_slip == WallSlip::NoSlip, gravity: cfg.gravity, central: cfg.viscous_central }
     }
 }
 

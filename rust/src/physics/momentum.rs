@@ -1,6 +1,6 @@
 //! The fused momentum pass (paper eq 6): pressure, artificial and laminar viscosity, body force.
 use super::heat::HeatRow;
-use super::viscosity::{artificial_viscosity_monaghan1992, viscosity_morris1997};
+use super::viscosity::{artificial_viscosity_monaghan1992, central_pair_direction, viscosity_morris1997};
 use super::packed::{pack_neighbours, Neighbour};
 use super::pairs::{for_each_batch, PairBatch};
 use super::{Ctx, ForceSwitches, MIN_ROWS};
@@ -43,7 +43,7 @@ where
     pack_neighbours(p, gauge, scratch);
     let nb: &[Neighbour<D>] = scratch;
     let fold = Folder::new(ctx.domain);
-    let ForceSwitches { av, use_av, no_slip, gravity: g } = ForceSwitches::of(ctx.cfg);
+    let ForceSwitches { av, use_av, no_slip, gravity: g, central } = ForceSwitches::of(ctx.cfg);
     a.par_iter_mut().zip(dtemp.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each_init(PairBatch::new, |batch, (i, (ai, dti))| {
         // Inlet particles get theirs too (never applied): the first kick after one joins
         // the fluid then uses a real acceleration.
@@ -54,7 +54,7 @@ where
             }
             return;
         }
-        let mut heat = HeatRow::new(p, i);
+        let mut heat = HeatRow::new(p, i, central);
         let (xi, vi, rhoi, hi, fi) = (p.x[i], p.v[i], p.rho[i], p.h[i], p.f_gradh[i]);
         let mui = p.mu[i];
         let gi = gauge_of(gauge, p.phase[i]);
@@ -107,7 +107,8 @@ where
                 } else {
                     let mu_sum = mui + o.mu;
                     if mu_sum > 0.0 {
-                        acc += viscosity_morris1997(mj, mu_sum, rhoi, rhoj, &rij, r2, hbar, &gw, &vij);
+                        let vv = if central { central_pair_direction(&vij, &rij, r2) } else { vij };
+                        acc += viscosity_morris1997(mj, mu_sum, rhoi, rhoj, &rij, r2, hbar, &gw, &vv);
                     }
                 }
             }

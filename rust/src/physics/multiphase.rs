@@ -1,7 +1,7 @@
 //! The multiphase formulation of Hu & Adams (2006, J. Comput. Phys. 213, 844).
 use super::surface_tension::{gauge_of, neighbour_gauge};
 use super::heat::HeatRow;
-use super::viscosity::artificial_viscosity_monaghan1992;
+use super::viscosity::{artificial_viscosity_monaghan1992, central_pair_direction};
 use super::packed::{pack_neighbours, Neighbour};
 use super::pairs::{for_each_batch, PairBatch};
 use super::{pair_harmonic_mean, Ctx, ForceSwitches, MIN_ROWS};
@@ -67,7 +67,7 @@ where
     pack_neighbours(p, gauge, scratch);
     let nb: &[Neighbour<D>] = scratch;
     let fold = Folder::new(ctx.domain);
-    let ForceSwitches { av, use_av, no_slip, gravity: g } = ForceSwitches::of(ctx.cfg);
+    let ForceSwitches { av, use_av, no_slip, gravity: g, central } = ForceSwitches::of(ctx.cfg);
     a.par_iter_mut().zip(dtemp.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each_init(PairBatch::new, |batch, (i, (ai, dti))| {
         // Inlet particles get theirs too (never applied): the first kick after one joins
         // the fluid then uses a real acceleration.
@@ -78,7 +78,7 @@ where
             }
             return;
         }
-        let mut heat = HeatRow::new(p, i);
+        let mut heat = HeatRow::new(p, i, central);
         let gi = gauge_of(gauge, p.phase[i]);
         let (xi, vi, rhoi, pi, hi, mi) = (p.x[i], p.v[i], p.rho[i], p.p[i] - gi, p.h[i], p.mass[i]);
         let vol_i = mi / rhoi;
@@ -112,14 +112,16 @@ where
                 let pj = if is_wall { ctx.wall_pressure_for(j, p.phase[i]) } else { o.p } - neighbour_gauge(gauge, gi, o.kind, o.phase);
                 let p_ij = (rhoj * pi + rhoi * pj) / (rhoi + rhoj);
                 acc -= gw * (w2 * p_ij * inv_mi);
-                let (vj, eta) = if is_wall {
-                    (if no_slip { Some(p.v_ghost[j]) } else { None }, mui)
+                if is_wall {
+                    if no_slip && mui > 0.0 {
+                        acc += (vi - p.v_ghost[j]) * (w2 * mui * dwdr_r * inv_mi);
+                    }
                 } else {
-                    (Some(o.v), pair_harmonic_mean(mui, o.mu))
-                };
-                if let Some(vj) = vj {
+                    let eta = pair_harmonic_mean(mui, o.mu);
                     if eta > 0.0 {
-                        acc += (vi - vj) * (w2 * eta * dwdr_r * inv_mi);
+                        let vij = vi - o.v;
+                        let vij = if central { central_pair_direction(&vij, &rij, r2) } else { vij };
+                        acc += vij * (w2 * eta * dwdr_r * inv_mi);
                     }
                 }
                 if use_av {

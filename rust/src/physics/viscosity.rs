@@ -27,6 +27,29 @@ pub fn viscosity_morris1997<const D: usize>(
     vij * (m_j * mu_sum / (rho_i * rho_j) * rij.dot(grad) / (r2 + 0.01 * h * h))
 }
 
+/// The velocity difference of a pair as the central form of laminar viscosity takes it:
+/// (D + 2) (v_ij·r̂) r̂, put in place of v_ij in the Laplacian pair terms (Morris et al. 1997;
+/// Hu & Adams 2006).
+///
+/// Pair forces along r̂ of the general form α v_ij + γ (D + 2)(v_ij·r̂) r̂ are those of
+/// Español & Revenga (2003, Phys. Rev. E 67, 026705, eq 34 and its D-dimensional coefficients).
+/// Expanding v_j and μ_j about x_i with the kernel's isotropic moments, α = 1, γ = 0 gives
+/// ∇·(μ∇v), while γ = 1, α = 0 (this form) gives ∇·(μ(∇v + ∇vᵀ)) + ∇(μ ∇·v): the
+/// Newtonian stress with a bulk viscosity (1 + 2/D) μ, which only acts on compression. Only
+/// the central form carries the (∇v)ᵀ∇μ part across an interface where μ jumps, whose
+/// tangential component there is −[μ] κ u_t: without it a 2D drop of viscosity ratio λ
+/// migrates 4(1 + λ)/(2 + 6λ) times the Young–Goldstein–Block speed (a Laplacian jump
+/// condition in the stream-function solution; docs/physics.md). The pair force is central, so
+/// angular momentum is conserved as well as linear momentum.
+#[inline(always)]
+pub fn central_pair_direction<const D: usize>(vij: &VecD<D>, rij: &VecD<D>, r2: Real) -> VecD<D> {
+    if r2 > 0.0 {
+        rij * ((D as Real + 2.0) * vij.dot(rij) / r2)
+    } else {
+        VecD::<D>::zeros()
+    }
+}
+
 /// Artificial viscosity Π_ij of Monaghan (1992, Annu. Rev. Astron. Astrophys. 30, 543, eq 4.1),
 /// the Π_ij of paper eq 6: Π = (−α c̄ μ_ij + β μ_ij²)/ρ̄ for approaching pairs, with
 /// μ_ij = h̄ v_ij·r_ij/(r_ij² + 0.01 h̄²); zero for receding pairs.
