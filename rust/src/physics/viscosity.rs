@@ -31,8 +31,9 @@ pub fn viscosity_morris1997<const D: usize>(
 /// (D + 2) (v_ij·r̂) r̂, put in place of v_ij in the Laplacian pair terms (Morris et al. 1997;
 /// Hu & Adams 2006).
 ///
-/// Pair forces along r̂ of the general form α v_ij + γ (D + 2)(v_ij·r̂) r̂ are those of
-/// Español & Revenga (2003, Phys. Rev. E 67, 026705, eq 34 and its D-dimensional coefficients).
+/// Pair forces of the general form α v_ij + γ (D + 2)(v_ij·r̂) r̂ are the friction forces of
+/// Español & Revenga (2003, Phys. Rev. E 67, 026705), whose two coefficients set the shear and
+/// the bulk viscosity.
 /// Expanding v_j and μ_j about x_i with the kernel's isotropic moments, α = 1, γ = 0 gives
 /// ∇·(μ∇v), while γ = 1, α = 0 (this form) gives ∇·(μ(∇v + ∇vᵀ)) + ∇(μ ∇·v): the
 /// Newtonian stress with a bulk viscosity (1 + 2/D) μ, which only acts on compression. Only
