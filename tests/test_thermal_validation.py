@@ -63,16 +63,16 @@ def test_held_unequal_layers_keep_the_fluid_on_its_side():
     # 'unequal': b = 1.5 a, k_top/k_bottom = 0.5 and mu_top/mu_bottom = 0.292, the ratio at which
     # the flat interface balances the normal stress, so held particles are a valid model.
     # The interface carries the normal viscous stress jump 2[mu] dv/dy only with the
-    # (grad v)^T grad mu term, which the Scene's default central viscous form carries for
-    # unequal viscosities: with the Laplacian form alone the cos mode of v beside the interface
-    # was -0.10 U_max off the exact field (fluid crossing the interface), with the central form
-    # 0.004 (0.003 with the older viscous_transpose correction).
+    # (grad v)^T grad mu term (the variant's viscous_transpose; the central viscous form, the
+    # Scene's default for moving particles, carries it too): without it the cos mode of v beside
+    # the interface was -0.10 U_max off the exact field (fluid crossing the interface), with it
+    # 0.003 (0.004 with the central form).
     row = run_pendse_esmaeeli(resolution=10, variant="unequal/eulerian")
     assert row["b_over_a"] == 1.5 and row["mu_top_over_bottom"] == pytest.approx(0.2922, abs=1e-4), row
     assert abs(row["interface_crossing"]) < 0.03, row
     assert row["error"] < 0.01, row
     # first order from the CSF band as for k1/eulerian (|u| 10.8 %, U_max 10.6 % at 10 across);
-    # measured 13.7 / 8.9 % here (12.5 / 9.1 % with viscous_transpose, 7.6 / 4.3 % at 20 across)
+    # measured 12.5 / 9.1 % here, 7.6 / 4.3 % at 20 across (central form: 13.7 / 8.9, 9.3 / 2.1 %)
     assert row["error_u"] < 0.15 and row["error_Umax"] < 0.12, row
 
 

@@ -399,8 +399,12 @@ def pendse_esmaeeli_scene(resolution: int = 10, variant: str = "k1", threads: in
     # "/shifting": Lagrangian with the interface-aware particle shifting (PE_SHIFTING).
     eulerian = flavour == "eulerian"
     extra: dict[str, Any] = {"formulation": "paper", "advection": False} if eulerian else {}
-    # unequal viscosities get the Scene's central viscous form, which carries the normal
-    # viscous stress jump 2[mu] dv_n/dn (scales.resolved_viscous_form)
+    # Unequal viscosities on moving particles get the Scene's central viscous form, which
+    # carries the normal viscous stress jump 2[mu] dv_n/dn (scales.resolved_viscous_form).
+    # The held check of the operators keeps the correction it was converged with
+    # (|u| 7.6 % at 20 across against 9.3 % with the central form; docs/validation.md).
+    if eulerian:
+        extra["viscous_transpose"] = True
     if flavour == "shifting":
         extra["particle_shifting"] = PE_SHIFTING
     P = params or PendseEsmaeeliParams()
