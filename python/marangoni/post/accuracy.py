@@ -94,10 +94,13 @@ def plot_accuracy_cost(rows: Iterable[dict[str, Any]], ax: Any = None, cost: str
                          f"({'wall_s' if cost == 'wall_s' else 'particles and steps'}): nothing to chart")
     if ax is None:
         _, ax = plt.subplots(figsize=(8, 5.5))
-    for (case, variant), pts in sorted(groups.items()):
+    # past the default cycle's 10 colours two lines would share one: take tab20's then
+    tab20 = plt.get_cmap("tab20").colors
+    colours = [tab20[k % 20] if len(groups) > 10 else None for k in range(len(groups))]
+    for ((case, variant), pts), colour in zip(sorted(groups.items()), colours):
         pts.sort(key=lambda p: (p[2] is None, p[2] if p[2] is not None else 0, p[0]))
         xs, ys = [p[0] for p in pts], [p[1] for p in pts]
-        (line,) = ax.plot(xs, ys, marker="o", ms=4, label=f"{case} {variant}".strip())
+        (line,) = ax.plot(xs, ys, marker="o", ms=4, color=colour, label=f"{case} {variant}".strip())
         for x, y, res in pts:
             if res is not None:
                 ax.annotate(str(res), (x, y), textcoords="offset points", xytext=(4, 3), fontsize=7, color=line.get_color())
