@@ -57,7 +57,7 @@ __all__ = [
     "INTERFACE_BACKGROUND_PRESSURE", "has_marangoni", "derived_background_pressure", "laplace_start_pressures",
     "derived_defaults", "format_derived_defaults", "MARANGONI_DROP_TRANSPORT_VELOCITY", "marangoni_drops",
     "resolved_transport_velocity", "MIN_OHNESORGE", "MIN_OHNESORGE_RATIO", "low_ohnesorge_warnings",
-    "VISCOUS_FORMS", "viscosity_jumps", "resolved_viscous_form",
+    "VISCOUS_FORMS", "interface_temperature", "viscosity_jumps", "resolved_viscous_form",
 ]
 
 #: Sweeps of the across-band curvature average (``Scene.curvature_passes``) used by default
@@ -211,12 +211,20 @@ def resolved_transport_velocity(scene: Any) -> float | None:
 VISCOUS_FORMS = ("laplacian", "central")
 
 
+def interface_temperature(scene: Any, it: Any) -> float:
+    """Where an interface's properties are evaluated: its T_ref when > 0, else the middle of the
+    scene's temperature range, else 293.15 K."""
+    t_it = float(getattr(it, "T_ref", 0.0) or 0.0)
+    rng = temperature_range(scene)
+    return t_it if t_it > 0 else (0.5 * (rng[0] + rng[1]) if rng else 293.15)
+
+
 def viscosity_jumps(scene: Any) -> list[tuple[str, str, float]]:
     """The interfaces whose two fluids differ in viscosity, as (fluid, fluid, mu ratio): the
-    ratio second over first at the interface's T_ref (293.15 K when it has none)."""
+    ratio second over first at :func:`interface_temperature`."""
     out = []
     for it in scene.interfaces:
-        T = it.T_ref if getattr(it, "T_ref", 0.0) else 293.15
+        T = interface_temperature(scene, it)
         a, b = (value_at(scene.fluid(name).viscosity, T) for name in it.fluids)
         if a != b:
             out.append((it.fluids[0], it.fluids[1], b / a if a > 0.0 else math.inf))
@@ -503,9 +511,7 @@ def dimensionless_groups(scene: Any, gradient: float | None = None, length: floa
     sigma0 = float(it.tension)
     sigma_T = float(getattr(it, "dtension_dT", 0.0) or 0.0)
     if T_ref is None:
-        t_it = float(getattr(it, "T_ref", 0.0) or 0.0)
-        rng = temperature_range(scene)
-        T_ref = t_it if t_it > 0 else (0.5 * (rng[0] + rng[1]) if rng else 293.15)
+        T_ref = interface_temperature(scene, it)
     G = gradient if gradient is not None else (imposed_gradient(scene) or 0.0)
     length_source = "given"
     if length is None:
