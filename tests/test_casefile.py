@@ -128,6 +128,16 @@ def test_viscous_form_key_reaches_the_config_and_round_trips():
         load_case_text(replace_line(text, "viscous_form", 'viscous_form = "stress"'), "c.toml")
 
 
+def test_marangoni_split_key_reaches_the_config_and_round_trips():
+    text, _ = insert_after(BASE, "velocity_scale = 1.0", 'marangoni_split = "csf"')
+    scene, _ = load_case_text(text, "m.toml")
+    assert scene.marangoni_split == "csf"
+    assert load_case_text(scene_to_toml(scene), "w.toml")[0].marangoni_split == "csf"
+    assert load_case_text(BASE, "b.toml")[0].marangoni_split == "viscosity"
+    with pytest.raises(CaseError, match="marangoni_split"):
+        load_case_text(replace_line(text, "marangoni_split", 'marangoni_split = "density"'), "c.toml")
+
+
 def test_shipped_cases_parse_and_are_small():
     names = dict(list_cases())
     assert {"poiseuille", "hydrostatic"} <= set(names)

@@ -381,6 +381,13 @@ def test_a_viscosity_jump_gets_the_central_viscous_form_by_default_and_says_so()
         _two_viscosity_scene(0.3, viscous_form="stress")
 
 
+def test_the_marangoni_traction_is_split_by_viscosity_unless_asked_otherwise():
+    assert _two_viscosity_scene(0.3).config()["marangoni_viscosity_split"] is True
+    assert _two_viscosity_scene(0.3, marangoni_split="csf").config()["marangoni_viscosity_split"] is False
+    with pytest.raises(ValueError, match="marangoni_split = 'density': must be one of viscosity, csf"):
+        _two_viscosity_scene(0.3, marangoni_split="density")
+
+
 def test_particle_shifting_goes_to_the_engine_and_bad_settings_are_refused():
     assert "particle_shifting" not in drop_scene().config()
     scene = drop_scene(particle_shifting={"density_gradient": 1.0})

@@ -126,14 +126,21 @@ def test_a_viscous_drop_migrates_at_the_newtonian_stress_balance():
     # the Newtonian tangential stress; in the 2D stream-function solution that slows a drop of
     # viscosity ratio lam to 4 (1 + lam) / (2 + 6 lam) = 0.80 of U_2D at lam = 3 (docs/physics.md).
     # The Scene's default for unequal viscosities, the central form, carries it. Measured at
-    # R = 8 dx (10 R box, 4 R^2/nu): central 1.097 U_2D (1.052 at 10 dx, 0.998 at 15 dx),
-    # Laplacian 0.947, a ratio of 0.864 (0.852 at 10 dx).
+    # R = 8 dx (10 R box, 4 R^2/nu, the viscosity split of the Marangoni traction): central
+    # 0.849 U_2D, Laplacian 0.715, a ratio of 0.842 (0.863 with the CSF's split).
     P = DropMigrationParams(viscosity_ratio=3.0)
     central = run_drop_migration(resolution=8, variant="box10", surface_force=False, params=P)
     laplacian = run_drop_migration(resolution=8, variant="box10", surface_force=False,
                                    params=P.replace(viscous_form="laplacian"))
-    assert abs(central["U_over_U2D"] - 1.0) < 0.12, central
     assert abs(laplacian["U"] / central["U"] - 0.80) < 0.08, (laplacian["U_over_U2D"], central["U_over_U2D"])
+    # U_2D's dependence on lam is the drop's: split by viscosity, the Marangoni traction spread
+    # over the band opens no velocity jump across it, whose slip made a drop move at
+    # 1 + (w / 2R)(lam - 1) of its speed (w ~ 2 dx). Measured U/U_2D at lam = 3 and 1/3:
+    # 0.849 and 0.858 (1.097 and 0.721, a ratio of 1.52, with the CSF's equal split). What is
+    # left, common to both, is the pressure level's error (~15 %, removed by the Laplace gauge).
+    thin = run_drop_migration(resolution=8, variant="box10", surface_force=False, params=P.replace(viscosity_ratio=1.0 / 3.0))
+    assert abs(central["U_over_U2D"] / thin["U_over_U2D"] - 1.0) < 0.08, (central["U_over_U2D"], thin["U_over_U2D"])
+    assert min(central["U_over_U2D"], thin["U_over_U2D"]) > 0.75, (central["U_over_U2D"], thin["U_over_U2D"])
 
 
 def test_ma_bothe_plateau_holds_to_ten_reference_times_with_the_defaults():

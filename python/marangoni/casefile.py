@@ -29,6 +29,8 @@ A case file holds one scene and its run options, in SI units::
     viscous_transpose = false # add (grad v)^T grad mu: the normal viscous stress jump where mu jumps
     viscous_form = "central" # "laplacian" (div(mu grad v)) or "central" (div of the Newtonian
                              # stress; default where an interface joins fluids of different mu)
+    marangoni_split = "viscosity" # share of the Marangoni traction per side: "viscosity"
+                             # (mu_k / (mu_a + mu_b), default) or "csf" (by density)
     curvature_passes = 3     # across-band curvature sweeps before the CSF force (0 = eq 16 as
                              # printed; default 3 above density ratio 10, else 0)
     colour_passes = 2        # further Shepard sweeps of the colour before the CSF normal
@@ -148,7 +150,7 @@ from typing import Any, Mapping, Sequence
 from .boundaries import INLET_PROFILES, OUTLET_MODES, WALL_SLIP
 from .casewriter import BUFFER_KIND_KEYS, scene_to_toml  # noqa: F401  (scene_to_toml: re-exported)
 from .engine_config import CFL_MAX, DEFAULT_CFL, FORMULATIONS, KERNELS, SMOOTHING, WETTING_MODELS
-from .scales import VISCOUS_FORMS
+from .scales import MARANGONI_SPLITS, VISCOUS_FORMS
 from .materials import Fluid
 from .scene import Scene
 from .shapes import Box, Cap, Disk, Polar, RegionShape, side_axes
@@ -345,7 +347,7 @@ class _Reader:
 SIMULATION_KEYS = (
     "dim", "dx", "t_end", "output_every", "scheme", "h_factor", "kernel", "smoothing", "artificial_viscosity",
     "density_diffusion", "velocity_scale", "hydrostatic", "wall_layers", "wall_slip", "threads", "dt", "dt_override", "cfl", "max_wall_s",
-    "formulation", "csf_threshold", "csf_balance", "laplace_gauge", "viscous_transpose", "viscous_form", "curvature_passes", "colour_passes", "transport_velocity", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
+    "formulation", "csf_threshold", "csf_balance", "laplace_gauge", "viscous_transpose", "viscous_form", "marangoni_split", "curvature_passes", "colour_passes", "transport_velocity", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
     *CASE_SIMULATION_KEYS,
 )
 DOMAIN_KEYS = ("min", "max", "periodic", "gravity")
@@ -500,6 +502,8 @@ def _parse(text: str, path: str, variant: str | None = None, resolution: float |
         kw["viscous_transpose"] = rd.boolean(S, None, ["viscous_transpose"], sim["viscous_transpose"])
     if "viscous_form" in sim:
         kw["viscous_form"] = rd.choice(S, None, ["viscous_form"], sim["viscous_form"], list(VISCOUS_FORMS))
+    if "marangoni_split" in sim:
+        kw["marangoni_split"] = rd.choice(S, None, ["marangoni_split"], sim["marangoni_split"], list(MARANGONI_SPLITS))
     if "curvature_passes" in sim:
         kw["curvature_passes"] = rd.number(S, None, ["curvature_passes"], sim["curvature_passes"], lo=0, hi=10, integer=True)
     if "colour_passes" in sim:

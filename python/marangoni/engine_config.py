@@ -203,6 +203,7 @@ def config(scene: Any, fluids: list[Fluid] | None = None) -> dict[str, Any]:
         config["csf_threshold"] = scene.csf_threshold
         config["csf_balance"] = scene.csf_balance
         config["laplace_gauge"] = scene.laplace_gauge
+        config["marangoni_viscosity_split"] = scene.marangoni_split == "viscosity"
         config["curvature_passes"] = resolved_curvature_passes(scene, fluids)
         config["colour_passes"] = resolved_colour_passes(scene)
         if any(w.contact_angle is not None for w in scene.walls):

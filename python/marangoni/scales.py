@@ -210,6 +210,10 @@ def resolved_transport_velocity(scene: Any) -> float | None:
 #: Scene.viscous_form values: the Laplacian pair form div(mu grad v), or the central one.
 VISCOUS_FORMS = ("laplacian", "central")
 
+#: Scene.marangoni_split values: the Marangoni traction split between an interface's fluids by
+#: viscosity (mu_k / (mu_a + mu_b) on side k), or as the CSF's normal part is (csf_density_scaled).
+MARANGONI_SPLITS = ("viscosity", "csf")
+
 
 def interface_temperature(scene: Any, it: Any) -> float:
     """Where an interface's properties are evaluated: its T_ref when > 0, else the middle of the

@@ -89,6 +89,10 @@ class Scene:
         direction: div(mu (grad v + grad v^T)) plus a bulk viscosity, so the stress balance at
         a curved interface where mu jumps is the Newtonian one); default (None):
         :func:`marangoni.scales.resolved_viscous_form`, printed at start-up and stored in /meta.
+    marangoni_split: how the Marangoni traction is shared between the two fluids of the band,
+        ``"viscosity"`` (default: side k carries mu_k / (mu_a + mu_b), which leaves no spurious
+        velocity jump across the band where mu jumps) or ``"csf"`` (as the CSF's normal part:
+        by density); docs/physics.md.
     curvature_passes: sweeps of the across-band curvature average before the CSF force, an
         integer in [0, 10] (0 = eq 16 as printed); default (None): :data:`CURVATURE_PASSES`
         above density ratio :data:`CURVATURE_PASSES_RATIO`, else 0.
@@ -137,6 +141,7 @@ class Scene:
         laplace_gauge: bool = False,
         viscous_transpose: bool = False,
         viscous_form: str | None = None,
+        marangoni_split: str = "viscosity",
         curvature_passes: int | None = None,
         colour_passes: int | None = None,
         wetting_blend: float = 1.0,
@@ -179,6 +184,7 @@ class Scene:
         self.viscous_form = None if viscous_form is None else _choice("viscous_form", viscous_form, scales.VISCOUS_FORMS)
         if self.viscous_transpose and self.viscous_form == "central":
             raise _err("viscous_transpose", True, "False with viscous_form = 'central', which already carries (grad v)^T grad mu")
+        self.marangoni_split = _choice("marangoni_split", marangoni_split, scales.MARANGONI_SPLITS)
         passes = "None or an integer in [0, 10]"
         self.curvature_passes = None if curvature_passes is None else _count("curvature_passes", curvature_passes, 0, 10, passes)
         self.colour_passes = None if colour_passes is None else _count("colour_passes", colour_passes, 0, 10, passes)

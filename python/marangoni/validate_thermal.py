@@ -402,9 +402,12 @@ def pendse_esmaeeli_scene(resolution: int = 10, variant: str = "k1", threads: in
     # Unequal viscosities on moving particles get the Scene's central viscous form, which
     # carries the normal viscous stress jump 2[mu] dv_n/dn (scales.resolved_viscous_form).
     # The held check of the operators keeps the correction it was converged with
-    # (|u| 7.6 % at 20 across against 9.3 % with the central form; docs/validation.md).
+    # (|u| 7.6 % at 20 across against 9.3 % with the central form; docs/validation.md), and the
+    # CSF's split of the Marangoni traction: split by viscosity, fluid crosses the held interface
+    # (the cos mode of v beside it -0.079 / -0.036 U_max at 10 / 20 across, against 0.003 / 0.010).
     if eulerian:
         extra["viscous_transpose"] = True
+        extra["marangoni_split"] = "csf"
     if flavour == "shifting":
         extra["particle_shifting"] = PE_SHIFTING
     P = params or PendseEsmaeeliParams()

@@ -246,6 +246,12 @@ pub struct Config<const D: usize> {
     /// between fluids of different viscosity carries the [μ] κ u_t term that the Laplacian form
     /// leaves out. Wall pairs keep the Laplacian form.
     pub viscous_central: bool,
+    /// Split the Marangoni traction between the two fluids of an interface in proportion to
+    /// their viscosities ([`crate::physics::surface_tension::marangoni_share`]) instead of as
+    /// the CSF's normal part is split (`csf_density_scaled`): a tangential force spread over
+    /// the band across a viscosity jump otherwise opens a velocity jump of order
+    /// F w (1/μ_a − 1/μ_b) there.
+    pub marangoni_viscosity_split: bool,
     /// Weight of the contact-angle direction on fluid interface particles near a wetting wall
     /// ([`crate::physics::wetting`]): 0 sets it on the wall particles only, 1 blends it fully.
     pub wetting_blend: Real,
@@ -322,6 +328,7 @@ impl<const D: usize> Config<D> {
             laplace_gauge: false,
             viscous_transpose: false,
             viscous_central: false,
+            marangoni_viscosity_split: true,
             wetting_blend: 1.0,
             wetting_model: WettingModel::Adhesion,
             artificial_viscosity: ArtificialViscosity { alpha: 0.0, beta: 0.0 },

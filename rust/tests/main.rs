@@ -7,6 +7,7 @@ mod ghost_colour;
 mod heat;
 mod kernel;
 mod laplace_gauge;
+mod marangoni_split;
 mod neighbors;
 mod shifting;
 mod simulation;

@@ -1,6 +1,6 @@
 //! Energy equation (paper eq 3) and temperature-dependent properties.
 use super::{pair_harmonic_mean, Ctx, MIN_ROWS};
-use crate::config::{Config, EnergyTerms};
+use crate::config::{Config, EnergyTerms, FluidProps};
 use crate::particles::{Kind, Particles};
 use crate::{Real, VecD};
 use rayon::prelude::*;
@@ -18,15 +18,22 @@ pub fn update_properties<const D: usize>(p: &mut Particles<D>, cfg: &Config<D>) 
         .with_min_len(MIN_ROWS)
         .for_each(|((((mu, k), cp), t), ph)| {
             let f = &fluids[*ph as usize];
-            match (&f.thermal, energy) {
-                (Some(th), true) => {
-                    *mu = th.viscosity.eval(*t);
-                    *k = th.conductivity.eval(*t);
-                    *cp = th.heat_capacity.eval(*t);
-                }
-                _ => *mu = f.mu,
+            *mu = fluid_viscosity(f, energy, *t);
+            if let (Some(th), true) = (&f.thermal, energy) {
+                *k = th.conductivity.eval(*t);
+                *cp = th.heat_capacity.eval(*t);
             }
         });
+}
+
+/// μ of fluid `f` at temperature `t`: its viscosity law with the energy equation on, else its
+/// constant μ.
+#[inline]
+pub fn fluid_viscosity(f: &FluidProps, energy: bool, t: Real) -> Real {
+    match (&f.thermal, energy) {
+        (Some(th), true) => th.viscosity.eval(t),
+        _ => f.mu,
+    }
 }
 
 /// Conduction pair term of Cleary & Monaghan (1999, J. Comput. Phys. 148, 227, eq 8), as a

@@ -7,6 +7,7 @@
 //! Convention: c = 1 on the second fluid of the interface, so n points into it and κ > 0 when
 //! that fluid is a drop; F then points into the drop, which raises its pressure by σκ.
 use super::{all_neighbours, ordered_sum, Ctx, MIN_ROWS};
+use super::heat::fluid_viscosity;
 use crate::config::Interface;
 use crate::dim::{Dim, DimOps};
 use crate::kernel::Kernel;
@@ -356,11 +357,15 @@ pub(crate) fn neighbour_gauge(gauge: &[Real], gi: Real, kind: Kind, phase: u32) 
 /// over-accelerated. `gauge` = σ0 κ̄ of [`laplace_gauge`] (0 without it): that uniform part
 /// σ0 κ̄ ∇C, distributed as the CSF force itself is, is carried by the pressure instead.
 /// With σ varying both parts are needed: the normal part alone puts a net force of order
-/// π|σ_T| G R on a drop; the closed interface is force-free only with both.
+/// π|σ_T| G R on a drop; the closed interface is force-free only with both. With
+/// `Config::marangoni_viscosity_split` the tangential part is instead split between the fluids
+/// by viscosity: (I − n̂n̂) σ_T ∇T |n| s_i / ρ̃_i, s_i = [`marangoni_share`], ρ̃_i the particle's
+/// reference density (density-scaled) or its density.
 pub fn surface_acceleration<const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, density_scaled: bool, gauge: Real, a_surface: &mut [VecD<D>], marangoni: &mut [VecD<D>]) {
     let p = ctx.p;
     let rho_mean = 0.5 * (ctx.cfg.fluids[it.a as usize].rho0 + ctx.cfg.fluids[it.b as usize].rho0);
     let thermal = ctx.cfg.energy;
+    let split = ctx.cfg.marangoni_viscosity_split;
     a_surface.par_iter_mut().zip(marangoni.par_iter_mut()).enumerate().with_min_len(MIN_ROWS).for_each(|(i, (ai, mi))| {
         *ai = VecD::<D>::zeros();
         *mi = VecD::<D>::zeros();
@@ -376,9 +381,41 @@ pub fn surface_acceleration<const D: usize>(ctx: &Ctx<D>, it: &Interface, thresh
             let nh = n / delta;
             let grad_sigma = p.grad_t[i] * it.dsigma_dt;
             *mi = grad_sigma - nh * nh.dot(&grad_sigma);
-            *ai += *mi * (delta / rho);
+            *ai += *mi * if split {
+                // the share is of the force: per unit mass it divides by the particle's own density
+                let rho_own = if density_scaled { ctx.cfg.fluids[p.phase[i] as usize].rho0 } else { rho };
+                delta * marangoni_share(ctx, it, i) / rho_own
+            } else {
+                delta / rho
+            };
         }
     });
+}
+
+/// Share of the Marangoni traction that particle i carries per unit δ-volume,
+/// 2μ_i / (μ_i + μ_o(T_i)), μ_o the other fluid's viscosity at i's temperature; the two sides
+/// of the band, each holding about half its δ-volume, then carry μ_a/(μ_a + μ_b) and
+/// μ_b/(μ_a + μ_b) of the traction.
+///
+/// Why: a tangential force F per unit area spread over a band of half-width w across a
+/// viscosity jump gives the shear stress a ramp instead of a step, and the velocity jump across
+/// the band, ∫ τ/μ dy, then differs from the sharp interface's by (F w / 4)(1/μ_a − 1/μ_b) when
+/// each side carries half. Carrying μ_k/(μ_a + μ_b) on side k makes that difference zero. In the
+/// 2D migrating drop of viscosity ratio λ, the equal split's slip moves the drop at
+/// 1 + (w/2R)(λ − 1) times its speed (measured w ≈ 2 dx: +20 % at λ = 3, −6 % at λ = 0.3,
+/// R = 10 dx; docs/validation.md). The CSF's density-scaled split of the normal part is kept:
+/// that force is balanced by the pressure jump, not by viscous stress.
+#[inline]
+pub fn marangoni_share<const D: usize>(ctx: &Ctx<D>, it: &Interface, i: usize) -> Real {
+    let p = ctx.p;
+    let other = if p.phase[i] == it.a { it.b } else { it.a };
+    let mu_o = fluid_viscosity(&ctx.cfg.fluids[other as usize], ctx.cfg.energy, p.temperature[i]);
+    let mu_i = p.mu[i];
+    if mu_i + mu_o > 0.0 {
+        2.0 * mu_i / (mu_i + mu_o)
+    } else {
+        1.0
+    }
 }
 
 /// Remove the net surface force of a closed interface: f_i ← f_i − F δ_i V_i / Σ_k δ_k V_k with
