@@ -138,6 +138,16 @@ def test_marangoni_split_key_reaches_the_config_and_round_trips():
         load_case_text(replace_line(text, "marangoni_split", 'marangoni_split = "density"'), "c.toml")
 
 
+def test_csf_balance_traction_key_reaches_the_config_and_round_trips():
+    text, _ = insert_after(BASE, "velocity_scale = 1.0", 'csf_balance_traction = "uniform"')
+    scene, _ = load_case_text(text, "u.toml")
+    assert scene.csf_balance_traction == "uniform"
+    assert load_case_text(scene_to_toml(scene), "w.toml")[0].csf_balance_traction == "uniform"
+    assert load_case_text(BASE, "b.toml")[0].csf_balance_traction == "normal"
+    with pytest.raises(CaseError, match="csf_balance_traction"):
+        load_case_text(replace_line(text, "csf_balance_traction", 'csf_balance_traction = "tangential"'), "c.toml")
+
+
 def test_shipped_cases_parse_and_are_small():
     names = dict(list_cases())
     assert {"poiseuille", "hydrostatic"} <= set(names)

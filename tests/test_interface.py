@@ -388,6 +388,13 @@ def test_the_marangoni_traction_is_split_by_viscosity_unless_asked_otherwise():
         _two_viscosity_scene(0.3, marangoni_split="density")
 
 
+def test_the_closed_interface_balance_is_a_normal_traction_unless_asked_otherwise():
+    assert _two_viscosity_scene(0.3).config()["csf_balance_normal"] is True
+    assert _two_viscosity_scene(0.3, csf_balance_traction="uniform").config()["csf_balance_normal"] is False
+    with pytest.raises(ValueError, match="csf_balance_traction = 'radial': must be one of normal, uniform"):
+        _two_viscosity_scene(0.3, csf_balance_traction="radial")
+
+
 def test_particle_shifting_goes_to_the_engine_and_bad_settings_are_refused():
     assert "particle_shifting" not in drop_scene().config()
     scene = drop_scene(particle_shifting={"density_gradient": 1.0})

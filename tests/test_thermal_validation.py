@@ -143,6 +143,40 @@ def test_a_viscous_drop_migrates_at_the_newtonian_stress_balance():
     assert min(central["U_over_U2D"], thin["U_over_U2D"]) > 0.75, (central["U_over_U2D"], thin["U_over_U2D"])
 
 
+def test_the_closed_interface_balance_adds_no_marangoni_drive():
+    # The balance removes the CSF's net force (from curvature errors, which grow as a
+    # migrating drop's poles part). Taken out as a uniform traction, that force's tangential
+    # part has the angular mode of the Marangoni stress and drives the drop like one: the
+    # cos mode of the tangential surface force, pi |sigma_T| G R for this drop, grew from 1.032
+    # at 1 R^2/nu to 1.085 at 4 (here: 8 dx, lam = 3, gauge) and the drop sped up. The normal
+    # traction (the default) holds it: 0.996 -> 0.999 (T stays linear, so the exact mode is fixed).
+    from marangoni.validate_thermal import _advance, _build, _migration_scene
+
+    P = DropMigrationParams(viscosity_ratio=3.0)
+    R, Lb, res = P.R, 10.0 * P.R, 8
+    scene = _migration_scene(R / res, Lb, R, P.G, P.T_mid, {"outer": (1, 1, 1, 1), "drop": (1, 3.0, 1, 1)},
+                             P.sigma_0, P.sigma_T, threads=1, velocity_scale=abs(P.sigma_T) * P.G * R, laplace_gauge=True)
+    core = _build(scene).core
+    fluid = core.kind == 0
+    drop = fluid & (core.phase == 1)
+
+    def mode() -> float:
+        x, m = core.position, core.mass
+        yc = float(np.sum(m[drop] * x[drop, 1]) / m[drop].sum())
+        rel = x - np.array([0.5 * Lb, yc])
+        r = np.linalg.norm(rel, axis=1)
+        et = np.stack([-rel[:, 1], rel[:, 0]], axis=1) / np.maximum(r, 1e-300)[:, None]
+        a_t = np.sum(core.get_field("surface_acceleration") * et, axis=1)
+        return float(np.sum((m * a_t * rel[:, 0] / np.maximum(r, 1e-300))[fluid])) / (abs(P.sigma_T) * P.G * R * np.pi)
+
+    _advance(core, 1.0)
+    early = mode()
+    _advance(core, 4.0)
+    late = mode()
+    assert abs(early - 1.0) < 0.05, early
+    assert abs(late / early - 1.0) < 0.02, (early, late)
+
+
 def test_ma_bothe_plateau_holds_to_ten_reference_times_with_the_defaults():
     # Issue 19 items 6 and 9: on moving particles the drop used to decay to half its speed by
     # 10 t_ref (0.106 U_ref here, 6 dx, 12 R box, with transport_velocity = 0). The Scene's

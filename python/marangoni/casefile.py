@@ -25,6 +25,7 @@ A case file holds one scene and its run options, in SI units::
     formulation = "hu_adams" # "paper" (eqs 5-6) or "hu_adams" (Hu & Adams 2006); default: hu_adams with an interface
     csf_threshold = 1.0e-4   # CSF normal threshold xi = csf_threshold / h (paper eq 15)
     csf_balance = true       # remove the net surface force of a closed interface
+    csf_balance_traction = "normal" # as a traction along the normals ("normal") or "uniform"
     laplace_gauge = false    # carry the mean Laplace pressure as a pressure gauge (drops near rest)
     viscous_transpose = false # add (grad v)^T grad mu: the normal viscous stress jump where mu jumps
     viscous_form = "central" # "laplacian" (div(mu grad v)) or "central" (div of the Newtonian
@@ -150,7 +151,7 @@ from typing import Any, Mapping, Sequence
 from .boundaries import INLET_PROFILES, OUTLET_MODES, WALL_SLIP
 from .casewriter import BUFFER_KIND_KEYS, scene_to_toml  # noqa: F401  (scene_to_toml: re-exported)
 from .engine_config import CFL_MAX, DEFAULT_CFL, FORMULATIONS, KERNELS, SMOOTHING, WETTING_MODELS
-from .scales import MARANGONI_SPLITS, VISCOUS_FORMS
+from .scales import BALANCE_TRACTIONS, MARANGONI_SPLITS, VISCOUS_FORMS
 from .materials import Fluid
 from .scene import Scene
 from .shapes import Box, Cap, Disk, Polar, RegionShape, side_axes
@@ -347,7 +348,7 @@ class _Reader:
 SIMULATION_KEYS = (
     "dim", "dx", "t_end", "output_every", "scheme", "h_factor", "kernel", "smoothing", "artificial_viscosity",
     "density_diffusion", "velocity_scale", "hydrostatic", "wall_layers", "wall_slip", "threads", "dt", "dt_override", "cfl", "max_wall_s",
-    "formulation", "csf_threshold", "csf_balance", "laplace_gauge", "viscous_transpose", "viscous_form", "marangoni_split", "curvature_passes", "colour_passes", "transport_velocity", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
+    "formulation", "csf_threshold", "csf_balance", "csf_balance_traction", "laplace_gauge", "viscous_transpose", "viscous_form", "marangoni_split", "curvature_passes", "colour_passes", "transport_velocity", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
     *CASE_SIMULATION_KEYS,
 )
 DOMAIN_KEYS = ("min", "max", "periodic", "gravity")
@@ -496,6 +497,8 @@ def _parse(text: str, path: str, variant: str | None = None, resolution: float |
         kw["csf_threshold"] = num("csf_threshold", lo=0.0, lo_open=True)
     if "csf_balance" in sim:
         kw["csf_balance"] = rd.boolean(S, None, ["csf_balance"], sim["csf_balance"])
+    if "csf_balance_traction" in sim:
+        kw["csf_balance_traction"] = rd.choice(S, None, ["csf_balance_traction"], sim["csf_balance_traction"], list(BALANCE_TRACTIONS))
     if "laplace_gauge" in sim:
         kw["laplace_gauge"] = rd.boolean(S, None, ["laplace_gauge"], sim["laplace_gauge"])
     if "viscous_transpose" in sim:

@@ -79,6 +79,7 @@ def scene_dict(scene: Any, strict: bool = True) -> dict[str, Any]:
         "formulation": scene.formulation,
         "csf_threshold": scene.csf_threshold,
         "csf_balance": scene.csf_balance,
+        "csf_balance_traction": scene.csf_balance_traction,
         "laplace_gauge": scene.laplace_gauge,
         "viscous_transpose": scene.viscous_transpose,
         "viscous_form": scene.viscous_form,
@@ -161,6 +162,8 @@ def scene_to_toml(scene: Any, run_options: dict[str, Any] | None = None) -> str:
     sim["csf_threshold"] = d["csf_threshold"]
     if not d["csf_balance"]:
         sim["csf_balance"] = False
+    if d.get("csf_balance_traction", "normal") != "normal":
+        sim["csf_balance_traction"] = d["csf_balance_traction"]
     if d.get("laplace_gauge"):
         sim["laplace_gauge"] = True
     if d.get("viscous_transpose"):

@@ -202,6 +202,7 @@ def config(scene: Any, fluids: list[Fluid] | None = None) -> dict[str, Any]:
         ]
         config["csf_threshold"] = scene.csf_threshold
         config["csf_balance"] = scene.csf_balance
+        config["csf_balance_normal"] = scene.csf_balance_traction == "normal"
         config["laplace_gauge"] = scene.laplace_gauge
         config["marangoni_viscosity_split"] = scene.marangoni_split == "viscosity"
         config["curvature_passes"] = resolved_curvature_passes(scene, fluids)

@@ -214,6 +214,10 @@ VISCOUS_FORMS = ("laplacian", "central")
 #: viscosity (mu_k / (mu_a + mu_b) on side k), or as the CSF's normal part is (csf_density_scaled).
 MARANGONI_SPLITS = ("viscosity", "csf")
 
+#: Scene.csf_balance_traction values: the closed-interface balance removes the CSF's net force
+#: as a normal traction over the band, or as a uniform one.
+BALANCE_TRACTIONS = ("normal", "uniform")
+
 
 def interface_temperature(scene: Any, it: Any) -> float:
     """Where an interface's properties are evaluated: its T_ref when > 0, else the middle of the

@@ -80,6 +80,10 @@ class Scene:
         two-layer channel's error at 0.03, but raises a static drop's spurious currents.
     csf_threshold: the CSF normal threshold, xi = csf_threshold / h (paper eq 15).
     csf_balance: remove the net surface force of a closed interface every step (True, default).
+    csf_balance_traction: how that force is removed, ``"normal"`` (default: a traction along
+        the band's normals, which drives no tangential flow) or ``"uniform"`` (the same traction
+        everywhere on the band, whose tangential part acts like a Marangoni stress);
+        docs/physics.md.
     laplace_gauge: carry the mean Laplace pressure as a pressure gauge on the minority phase
         (False, default).
     viscous_transpose: add the (grad v)^T grad mu part of the viscous stress divergence
@@ -138,6 +142,7 @@ class Scene:
         transport_velocity: float | None = None,
         csf_threshold: float = DEFAULT_CSF_THRESHOLD,
         csf_balance: bool = True,
+        csf_balance_traction: str = "normal",
         laplace_gauge: bool = False,
         viscous_transpose: bool = False,
         viscous_form: str | None = None,
@@ -179,6 +184,7 @@ class Scene:
         self.transport_velocity = parse_transport_velocity(transport_velocity, self.advection)
         self.csf_threshold = _positive("csf_threshold", csf_threshold)
         self.csf_balance = _flag("csf_balance", csf_balance)
+        self.csf_balance_traction = _choice("csf_balance_traction", csf_balance_traction, scales.BALANCE_TRACTIONS)
         self.laplace_gauge = _flag("laplace_gauge", laplace_gauge)
         self.viscous_transpose = _flag("viscous_transpose", viscous_transpose)
         self.viscous_form = None if viscous_form is None else _choice("viscous_form", viscous_form, scales.VISCOUS_FORMS)

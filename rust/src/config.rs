@@ -230,6 +230,10 @@ pub struct Config<const D: usize> {
     /// ([`crate::physics::surface_tension::balance_closed_interface`]); skipped while the
     /// interface band touches a wall.
     pub csf_balance: bool,
+    /// Remove that net force as a normal traction (n̂n̂ᵀ N⁻¹ F per unit δ-volume, N the band's
+    /// Σ δ V n̂n̂ᵀ) instead of a uniform one, whose tangential part drives the drop like a
+    /// Marangoni stress; a band whose N is singular (a flat layer) takes the uniform one.
+    pub csf_balance_normal: bool,
     /// Carry the uniform part σ0 κ̄ of the capillary force as a pressure gauge
     /// ([`crate::physics::surface_tension::laplace_gauge`]), so that the pressure operator and
     /// the capillary force it balances are the same discrete operator. Ignored in scenes with
@@ -325,6 +329,7 @@ impl<const D: usize> Config<D> {
             curvature_passes: 0,
             colour_passes: 0,
             csf_balance: true,
+            csf_balance_normal: true,
             laplace_gauge: false,
             viscous_transpose: false,
             viscous_central: false,

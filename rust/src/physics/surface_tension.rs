@@ -418,8 +418,8 @@ pub fn marangoni_share<const D: usize>(ctx: &Ctx<D>, it: &Interface, i: usize) -
     }
 }
 
-/// Remove the net surface force of a closed interface: f_i ← f_i − F δ_i V_i / Σ_k δ_k V_k with
-/// F = Σ_k m_k a_s,k and δ = |n|, over the particles that carry a surface force. Returns F, or
+/// Remove the net surface force F = Σ_k m_k a_s,k of a closed interface over the particles that
+/// carry a surface force (δ = |n|), as a normal or a uniform traction (below). Returns F, or
 /// `None` (nothing changed) when a particle of the interface band has a wall neighbour, i.e.
 /// when the interface may end on a wall and the wall can take a net force.
 ///
@@ -429,9 +429,19 @@ pub fn marangoni_share<const D: usize>(ctx: &Ctx<D>, it: &Interface, i: usize) -
 /// the other spreads them) leave a net force of order σ δκ R. With σ ≫ |σ_T| G R (Ca small) it
 /// dwarfs the Marangoni propulsion: measured on the Ma & Bothe (2011) drop, the σ0 κ n part
 /// alone summed to 0.31 π|σ_T|GR and swung the drop velocity by ±50 % (docs/validation.md). The
-/// correction is a uniform traction over the band, weighted like the CSF delta; it restores the
-/// identity for the interface as a whole (not per drop) and leaves the local force distribution
-/// otherwise as it was.
+/// correction restores the identity for the interface as a whole (not per drop) and leaves the
+/// local force distribution otherwise as it was.
+///
+/// With `Config::csf_balance_normal` it is a traction along the normals,
+/// Δf_i = −δ_i V_i n̂_i n̂_iᵀ N⁻¹ F with N = Σ_k δ_k V_k n̂_k n̂_kᵀ, so that Σ Δf_i = −F exactly.
+/// The net force being removed comes from the normal part (curvature errors), and a normal
+/// correction adds no tangential traction. A uniform traction −F δ_i V_i / Σ δ_k V_k (the
+/// fallback where N is singular, as on flat layers, and the `uniform` option) has a tangential
+/// part, (F·t̂) t̂, of the same angular mode as a Marangoni stress on a drop, and it drives the drop
+/// like one. Measured on a 2D drop of viscosity ratio 3 (10 dx, with the gauge): the cos mode of
+/// the tangential surface force grew from 1.01 to 1.13 of π|σ_T|GR over 8 R²/ν, and the drop from
+/// 1.02 to 1.10 U_2D between 4 and 8 R²/ν. With the normal traction the mode stays at 0.99 and the drop at
+/// 0.94–0.97.
 pub fn balance_closed_interface<const D: usize>(ctx: &Ctx<D>, a_surface: &mut [VecD<D>]) -> Option<VecD<D>> {
     let p = ctx.p;
     let carries = |i: usize| p.kind[i] == Kind::Fluid && a_surface[i] != VecD::<D>::zeros();
@@ -447,6 +457,32 @@ pub fn balance_closed_interface<const D: usize>(ctx: &Ctx<D>, a_surface: &mut [V
     );
     if w <= 0.0 {
         return Some(VecD::<D>::zeros());
+    }
+    if ctx.cfg.csf_balance_normal {
+        let nn = ordered_sum(
+            p.len(),
+            MatD::<D>::zeros(),
+            |i| {
+                let n = p.normal[i];
+                let d = n.norm();
+                if carries(i) && d > 0.0 { n * n.transpose() * (volume(ctx, i) / d) } else { MatD::<D>::zeros() }
+            },
+            |a, b| a + b,
+        );
+        // a flat band's normals are all parallel: N is (near-)singular and cannot take a
+        // tangential net force along them
+        if let Some(g) = nn.try_inverse().filter(|m| m.norm() * w < 20.0).map(|m| m * f) {
+            a_surface.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ai)| {
+                if p.kind[i] == Kind::Fluid && *ai != VecD::<D>::zeros() {
+                    let n = p.normal[i];
+                    let d = n.norm();
+                    if d > 0.0 {
+                        *ai -= n * (n.dot(&g) / (d * p.rho[i]));
+                    }
+                }
+            });
+            return Some(f);
+        }
     }
     let shift = f / w;
     a_surface.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, ai)| {
