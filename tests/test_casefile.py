@@ -128,24 +128,18 @@ def test_viscous_form_key_reaches_the_config_and_round_trips():
         load_case_text(replace_line(text, "viscous_form", 'viscous_form = "stress"'), "c.toml")
 
 
-def test_marangoni_split_key_reaches_the_config_and_round_trips():
-    text, _ = insert_after(BASE, "velocity_scale = 1.0", 'marangoni_split = "csf"')
+@pytest.mark.parametrize("key, value, default, bad", [
+    ("marangoni_split", "csf", "viscosity", "density"),
+    ("csf_balance_traction", "uniform", "normal", "tangential"),
+])
+def test_interface_choice_keys_reach_the_scene_and_round_trip(key, value, default, bad):
+    text, _ = insert_after(BASE, "velocity_scale = 1.0", f'{key} = "{value}"')
     scene, _ = load_case_text(text, "m.toml")
-    assert scene.marangoni_split == "csf"
-    assert load_case_text(scene_to_toml(scene), "w.toml")[0].marangoni_split == "csf"
-    assert load_case_text(BASE, "b.toml")[0].marangoni_split == "viscosity"
-    with pytest.raises(CaseError, match="marangoni_split"):
-        load_case_text(replace_line(text, "marangoni_split", 'marangoni_split = "density"'), "c.toml")
-
-
-def test_csf_balance_traction_key_reaches_the_config_and_round_trips():
-    text, _ = insert_after(BASE, "velocity_scale = 1.0", 'csf_balance_traction = "uniform"')
-    scene, _ = load_case_text(text, "u.toml")
-    assert scene.csf_balance_traction == "uniform"
-    assert load_case_text(scene_to_toml(scene), "w.toml")[0].csf_balance_traction == "uniform"
-    assert load_case_text(BASE, "b.toml")[0].csf_balance_traction == "normal"
-    with pytest.raises(CaseError, match="csf_balance_traction"):
-        load_case_text(replace_line(text, "csf_balance_traction", 'csf_balance_traction = "tangential"'), "c.toml")
+    assert getattr(scene, key) == value
+    assert getattr(load_case_text(scene_to_toml(scene), "w.toml")[0], key) == value
+    assert getattr(load_case_text(BASE, "b.toml")[0], key) == default
+    with pytest.raises(CaseError, match=key):
+        load_case_text(replace_line(text, key, f'{key} = "{bad}"'), "c.toml")
 
 
 def test_shipped_cases_parse_and_are_small():
