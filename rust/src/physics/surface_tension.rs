@@ -449,26 +449,27 @@ pub fn balance_closed_interface<const D: usize>(ctx: &Ctx<D>, a_surface: &mut [V
     if touches_wall {
         return None;
     }
-    let (f, w) = ordered_sum(
+    // F, Σ δV and (for the normal traction) N = Σ δV n̂n̂ᵀ in one pass over the band
+    let normal = ctx.cfg.csf_balance_normal;
+    let (f, w, nn) = ordered_sum(
         p.len(),
-        (VecD::<D>::zeros(), 0.0),
-        |i| if carries(i) { (a_surface[i] * p.mass[i], p.normal[i].norm() * volume(ctx, i)) } else { (VecD::<D>::zeros(), 0.0) },
-        |a, b| (a.0 + b.0, a.1 + b.1),
+        (VecD::<D>::zeros(), 0.0, MatD::<D>::zeros()),
+        |i| {
+            let n = p.normal[i];
+            let d = n.norm();
+            if !carries(i) {
+                return (VecD::<D>::zeros(), 0.0, MatD::<D>::zeros());
+            }
+            let vol = volume(ctx, i);
+            let nn = if normal && d > 0.0 { n * n.transpose() * (vol / d) } else { MatD::<D>::zeros() };
+            (a_surface[i] * p.mass[i], d * vol, nn)
+        },
+        |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2),
     );
     if w <= 0.0 {
         return Some(VecD::<D>::zeros());
     }
-    if ctx.cfg.csf_balance_normal {
-        let nn = ordered_sum(
-            p.len(),
-            MatD::<D>::zeros(),
-            |i| {
-                let n = p.normal[i];
-                let d = n.norm();
-                if carries(i) && d > 0.0 { n * n.transpose() * (volume(ctx, i) / d) } else { MatD::<D>::zeros() }
-            },
-            |a, b| a + b,
-        );
+    if normal {
         // a flat band's normals are all parallel: N is (near-)singular and cannot take a
         // tangential net force along them
         if let Some(g) = nn.try_inverse().filter(|m| m.norm() * w < 20.0).map(|m| m * f) {
