@@ -130,6 +130,7 @@ def test_viscous_form_key_reaches_the_config_and_round_trips():
 
 @pytest.mark.parametrize("key, value, default, bad", [
     ("marangoni_split", "csf", "viscosity", "density"),
+    ("marangoni_gradient", "local", "interface", "nearest"),
     ("csf_balance_traction", "uniform", "normal", "tangential"),
 ])
 def test_interface_choice_keys_reach_the_scene_and_round_trip(key, value, default, bad):

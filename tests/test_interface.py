@@ -388,6 +388,13 @@ def test_the_marangoni_traction_is_split_by_viscosity_unless_asked_otherwise():
         _two_viscosity_scene(0.3, marangoni_split="density")
 
 
+def test_the_marangoni_stress_takes_the_interface_gradient_unless_asked_otherwise():
+    assert _two_viscosity_scene(0.3).config()["marangoni_interface_gradient"] is True
+    assert _two_viscosity_scene(0.3, marangoni_gradient="local").config()["marangoni_interface_gradient"] is False
+    with pytest.raises(ValueError, match="marangoni_gradient = 'nearest': must be one of interface, local"):
+        _two_viscosity_scene(0.3, marangoni_gradient="nearest")
+
+
 def test_the_closed_interface_balance_is_a_normal_traction_unless_asked_otherwise():
     assert _two_viscosity_scene(0.3).config()["csf_balance_normal"] is True
     assert _two_viscosity_scene(0.3, csf_balance_traction="uniform").config()["csf_balance_normal"] is False

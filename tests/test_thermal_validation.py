@@ -143,6 +143,20 @@ def test_a_viscous_drop_migrates_at_the_newtonian_stress_balance():
     assert min(central["U_over_U2D"], thin["U_over_U2D"]) > 0.75, (central["U_over_U2D"], thin["U_over_U2D"])
 
 
+def test_a_drop_migrates_at_its_ygb_fraction_whatever_its_conductivity():
+    # The conductivity ratio should enter only through U_2D. Each band particle taking the
+    # Marangoni stress with its own grad T gave the band the outer side's tangential gradient
+    # G (1 + B R^2 / r^2) off the interface, B = (k_o - k_d) / (k_o + k_d): measured at 8 dx
+    # (10 R box, 4 R^2/nu, lam = 1) U/U_2D = 0.999 / 0.849 / 0.771 at conductivity ratio 3 / 1 /
+    # 1/3, +17.7 and -9.2 % off the equal-conductivity drop. With the interface's gradient
+    # (Scene.marangoni_gradient, default): 0.897 / 0.849 / 0.803, +5.6 and -5.5 %.
+    P = DropMigrationParams()
+    runs = {k: run_drop_migration(resolution=8, variant="box10", surface_force=False, params=P.replace(conductivity_ratio=k))["U_over_U2D"]
+            for k in (1.0, 3.0, 1.0 / 3.0)}
+    for k in (3.0, 1.0 / 3.0):
+        assert abs(runs[k] / runs[1.0] - 1.0) < 0.08, runs
+
+
 def test_the_closed_interface_balance_adds_no_marangoni_drive():
     # The balance removes the CSF's net force (from curvature errors, which grow as a
     # migrating drop's poles part). Taken out as a uniform traction, that force's tangential

@@ -32,6 +32,8 @@ A case file holds one scene and its run options, in SI units::
                              # stress; default where an interface joins fluids of different mu)
     marangoni_split = "viscosity" # share of the Marangoni traction per side: "viscosity"
                              # (mu_k / (mu_a + mu_b), default) or "csf" (by density)
+    marangoni_gradient = "interface" # the band's grad T: the interface's tangential gradient
+                             # ("interface", default) or each particle's own ("local")
     curvature_passes = 3     # across-band curvature sweeps before the CSF force (0 = eq 16 as
                              # printed; default 3 above density ratio 10, else 0)
     colour_passes = 2        # further Shepard sweeps of the colour before the CSF normal
@@ -151,7 +153,7 @@ from typing import Any, Mapping, Sequence
 from .boundaries import INLET_PROFILES, OUTLET_MODES, WALL_SLIP
 from .casewriter import BUFFER_KIND_KEYS, scene_to_toml  # noqa: F401  (scene_to_toml: re-exported)
 from .engine_config import CFL_MAX, DEFAULT_CFL, FORMULATIONS, KERNELS, SMOOTHING, WETTING_MODELS
-from .scales import BALANCE_TRACTIONS, MARANGONI_SPLITS, VISCOUS_FORMS
+from .scales import BALANCE_TRACTIONS, MARANGONI_GRADIENTS, MARANGONI_SPLITS, VISCOUS_FORMS
 from .materials import Fluid
 from .scene import Scene
 from .shapes import Box, Cap, Disk, Polar, RegionShape, side_axes
@@ -348,7 +350,7 @@ class _Reader:
 SIMULATION_KEYS = (
     "dim", "dx", "t_end", "output_every", "scheme", "h_factor", "kernel", "smoothing", "artificial_viscosity",
     "density_diffusion", "velocity_scale", "hydrostatic", "wall_layers", "wall_slip", "threads", "dt", "dt_override", "cfl", "max_wall_s",
-    "formulation", "csf_threshold", "csf_balance", "csf_balance_traction", "laplace_gauge", "viscous_transpose", "viscous_form", "marangoni_split", "curvature_passes", "colour_passes", "transport_velocity", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
+    "formulation", "csf_threshold", "csf_balance", "csf_balance_traction", "laplace_gauge", "viscous_transpose", "viscous_form", "marangoni_split", "marangoni_gradient", "curvature_passes", "colour_passes", "transport_velocity", "wetting_model", "wetting_blend", "length_scale", "track", "track_wall",
     *CASE_SIMULATION_KEYS,
 )
 DOMAIN_KEYS = ("min", "max", "periodic", "gravity")
@@ -507,6 +509,8 @@ def _parse(text: str, path: str, variant: str | None = None, resolution: float |
         kw["viscous_form"] = rd.choice(S, None, ["viscous_form"], sim["viscous_form"], list(VISCOUS_FORMS))
     if "marangoni_split" in sim:
         kw["marangoni_split"] = rd.choice(S, None, ["marangoni_split"], sim["marangoni_split"], list(MARANGONI_SPLITS))
+    if "marangoni_gradient" in sim:
+        kw["marangoni_gradient"] = rd.choice(S, None, ["marangoni_gradient"], sim["marangoni_gradient"], list(MARANGONI_GRADIENTS))
     if "curvature_passes" in sim:
         kw["curvature_passes"] = rd.number(S, None, ["curvature_passes"], sim["curvature_passes"], lo=0, hi=10, integer=True)
     if "colour_passes" in sim:

@@ -84,6 +84,7 @@ def scene_dict(scene: Any, strict: bool = True) -> dict[str, Any]:
         "viscous_transpose": scene.viscous_transpose,
         "viscous_form": scene.viscous_form,
         "marangoni_split": scene.marangoni_split,
+        "marangoni_gradient": scene.marangoni_gradient,
         "curvature_passes": scene.curvature_passes,
         "colour_passes": scene.colour_passes,
         "transport_velocity": scene.transport_velocity,
@@ -172,6 +173,8 @@ def scene_to_toml(scene: Any, run_options: dict[str, Any] | None = None) -> str:
         sim["viscous_form"] = d["viscous_form"]
     if d.get("marangoni_split", "viscosity") != "viscosity":
         sim["marangoni_split"] = d["marangoni_split"]
+    if d.get("marangoni_gradient", "interface") != "interface":
+        sim["marangoni_gradient"] = d["marangoni_gradient"]
     if d.get("curvature_passes") is not None:
         sim["curvature_passes"] = d["curvature_passes"]
     if d.get("colour_passes") is not None:

@@ -205,6 +205,7 @@ def config(scene: Any, fluids: list[Fluid] | None = None) -> dict[str, Any]:
         config["csf_balance_normal"] = scene.csf_balance_traction == "normal"
         config["laplace_gauge"] = scene.laplace_gauge
         config["marangoni_viscosity_split"] = scene.marangoni_split == "viscosity"
+        config["marangoni_interface_gradient"] = scene.marangoni_gradient == "interface"
         config["curvature_passes"] = resolved_curvature_passes(scene, fluids)
         config["colour_passes"] = resolved_colour_passes(scene)
         if any(w.contact_angle is not None for w in scene.walls):

@@ -55,7 +55,7 @@ __all__ = [
     "CONTACT_LINE_SPURIOUS_CA", "CONTACT_LINE_FLOW_MULTIPLE", "contact_line_warnings", "interface_meets_wall",
     "flat_interface_viscosity_ratio", "held_interface_warnings", "scene_warnings",
     "INTERFACE_BACKGROUND_PRESSURE", "has_marangoni", "derived_background_pressure", "laplace_start_pressures",
-    "derived_defaults", "format_derived_defaults", "MARANGONI_DROP_TRANSPORT_VELOCITY", "marangoni_drops",
+    "derived_defaults", "format_derived_defaults", "MARANGONI_DROP_TRANSPORT_VELOCITY", "marangoni_drops", "MARANGONI_GRADIENTS",
     "resolved_transport_velocity", "MIN_OHNESORGE", "MIN_OHNESORGE_RATIO", "low_ohnesorge_warnings",
     "VISCOUS_FORMS", "interface_temperature", "viscosity_jumps", "resolved_viscous_form",
 ]
@@ -213,6 +213,10 @@ VISCOUS_FORMS = ("laplacian", "central")
 #: Scene.marangoni_split values: the Marangoni traction split between an interface's fluids by
 #: viscosity (mu_k / (mu_a + mu_b) on side k), or as the CSF's normal part is (csf_density_scaled).
 MARANGONI_SPLITS = ("viscosity", "csf")
+
+#: Scene.marangoni_gradient values: the band's Marangoni stress with the interface's tangential
+#: temperature gradient (one-sided, carried along the normal) or with each particle's own.
+MARANGONI_GRADIENTS = ("interface", "local")
 
 #: Scene.csf_balance_traction values: the closed-interface balance removes the CSF's net force
 #: as a normal traction over the band, or as a uniform one.

@@ -97,6 +97,11 @@ class Scene:
         ``"viscosity"`` (default: side k carries mu_k / (mu_a + mu_b), which leaves no spurious
         velocity jump across the band where mu jumps) or ``"csf"`` (as the CSF's normal part:
         by density); docs/physics.md.
+    marangoni_gradient: which temperature gradient the band's Marangoni stress takes,
+        ``"interface"`` (default: each band particle's one-sided gradient carried along the
+        normal to the interface, where the tangential gradient is continuous) or ``"local"``
+        (the particle's own two-sided gradient, which a band half-width from the interface
+        differs from the interface's where the conductivities differ); docs/physics.md.
     curvature_passes: sweeps of the across-band curvature average before the CSF force, an
         integer in [0, 10] (0 = eq 16 as printed); default (None): :data:`CURVATURE_PASSES`
         above density ratio :data:`CURVATURE_PASSES_RATIO`, else 0.
@@ -147,6 +152,7 @@ class Scene:
         viscous_transpose: bool = False,
         viscous_form: str | None = None,
         marangoni_split: str = "viscosity",
+        marangoni_gradient: str = "interface",
         curvature_passes: int | None = None,
         colour_passes: int | None = None,
         wetting_blend: float = 1.0,
@@ -191,6 +197,7 @@ class Scene:
         if self.viscous_transpose and self.viscous_form == "central":
             raise _err("viscous_transpose", True, "False with viscous_form = 'central', which already carries (grad v)^T grad mu")
         self.marangoni_split = _choice("marangoni_split", marangoni_split, scales.MARANGONI_SPLITS)
+        self.marangoni_gradient = _choice("marangoni_gradient", marangoni_gradient, scales.MARANGONI_GRADIENTS)
         passes = "None or an integer in [0, 10]"
         self.curvature_passes = None if curvature_passes is None else _count("curvature_passes", curvature_passes, 0, 10, passes)
         self.colour_passes = None if colour_passes is None else _count("colour_passes", colour_passes, 0, 10, passes)

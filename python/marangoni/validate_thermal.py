@@ -405,9 +405,15 @@ def pendse_esmaeeli_scene(resolution: int = 10, variant: str = "k1", threads: in
     # (|u| 7.6 % at 20 across against 9.3 % with the central form; docs/validation.md), and the
     # CSF's split of the Marangoni traction: split by viscosity, fluid crosses the held interface
     # (the cos mode of v beside it -0.079 / -0.036 U_max at 10 / 20 across, against 0.003 / 0.010).
+    # The same holds for the interface's tangential gradient on the unequal layers: the
+    # crossing is set by the first moment of the band's traction across it, and with the
+    # gradient carried to the interface it is 0.031 / 0.018 (U_max 7.3 / 2.7 % against
+    # 9.1 / 4.3 %); held k1 and k0.2 layers cross less with it and keep the default.
     if eulerian:
         extra["viscous_transpose"] = True
         extra["marangoni_split"] = "csf"
+        if base == "unequal":
+            extra["marangoni_gradient"] = "local"
     if flavour == "shifting":
         extra["particle_shifting"] = PE_SHIFTING
     P = params or PendseEsmaeeliParams()

@@ -256,6 +256,12 @@ pub struct Config<const D: usize> {
     /// the band across a viscosity jump otherwise opens a velocity jump of order
     /// F w (1/μ_a − 1/μ_b) there.
     pub marangoni_viscosity_split: bool,
+    /// Take the Marangoni stress of every band particle with the interface's tangential
+    /// temperature gradient ([`crate::physics::surface_tension::interface_tangential_gradient`]):
+    /// a quadratic fitted one-sided to the particle's own fluid, at the nearest interface point.
+    /// Off, each particle uses its own two-sided ∇T, which a band half-width from the interface
+    /// differs from the interface's wherever the tangential gradient varies across the band.
+    pub marangoni_interface_gradient: bool,
     /// Weight of the contact-angle direction on fluid interface particles near a wetting wall
     /// ([`crate::physics::wetting`]): 0 sets it on the wall particles only, 1 blends it fully.
     pub wetting_blend: Real,
@@ -334,6 +340,7 @@ impl<const D: usize> Config<D> {
             viscous_transpose: false,
             viscous_central: false,
             marangoni_viscosity_split: true,
+            marangoni_interface_gradient: true,
             wetting_blend: 1.0,
             wetting_model: WettingModel::Adhesion,
             artificial_viscosity: ArtificialViscosity { alpha: 0.0, beta: 0.0 },

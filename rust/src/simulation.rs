@@ -19,7 +19,7 @@ use crate::physics::ordered_sum;
 use crate::physics::shifting::shift_displacements;
 use crate::physics::viscosity::viscous_transpose;
 use crate::physics::heat::update_properties;
-use crate::physics::surface_tension::{balance_closed_interface, band_curvature, colour_gradient, curvature, laplace_gauge, resmooth_colour, smoothed_colour, surface_acceleration};
+use crate::physics::surface_tension::{balance_closed_interface, band_curvature, colour_gradient, curvature, interface_tangential_gradient, laplace_gauge, resmooth_colour, smoothed_colour, surface_acceleration};
 use crate::physics::wetting::{contact_angle_normals, contact_line_acceleration, ghost_wall_colour, wall_force_to_fluid};
 use crate::physics::{Ctx, MIN_ROWS};
 use crate::timestep::{self, Limits};
@@ -957,6 +957,14 @@ where
         }
         self.p.curvature = k;
         self.timings.record(Pass::Curvature, t3);
+        if it.dsigma_dt != 0.0 && self.cfg.marangoni_interface_gradient {
+            let t4 = Instant::now();
+            let mut out = std::mem::take(&mut self.scratch_n);
+            out.resize(self.p.len(), VecD::<D>::zeros());
+            interface_tangential_gradient::<K, D>(&self.ctx(), &it, self.cfg.csf_threshold, &self.p.grad_t, &mut out);
+            self.scratch_n = std::mem::replace(&mut self.p.grad_t, out);
+            self.timings.record(Pass::ColourGradient, t4);
+        }
     }
 
     fn density_pass<K: Kernel<D>>(&mut self) {

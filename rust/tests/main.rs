@@ -5,6 +5,7 @@ mod colour;
 mod common;
 mod ghost_colour;
 mod heat;
+mod interface_gradient;
 mod kernel;
 mod laplace_gauge;
 mod marangoni_split;

@@ -102,7 +102,7 @@ fn vec_d<const D: usize>(v: &[f64], field: &str) -> PyResult<VecD<D>> {
 fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     check_keys(
         c,
-        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled", "curvature_passes", "colour_passes", "csf_balance", "csf_balance_normal", "laplace_gauge", "viscous_transpose", "viscous_central", "marangoni_viscosity_split", "wetting_blend", "wetting_model", "neighbor_skin", "energy", "energy_terms", "advection", "buffers", "reserve", "fluid_bounds", "particle_shifting", "transport_velocity"],
+        &["dim", "domain", "kernel", "smoothing", "gravity", "fluids", "artificial_viscosity", "wall_slip", "cfl", "dt", "dt_override", "threads", "resort_every", "max_mach", "density_diffusion", "formulation", "interfaces", "csf_threshold", "csf_density_scaled", "curvature_passes", "colour_passes", "csf_balance", "csf_balance_normal", "laplace_gauge", "viscous_transpose", "viscous_central", "marangoni_viscosity_split", "marangoni_interface_gradient", "wetting_blend", "wetting_model", "neighbor_skin", "energy", "energy_terms", "advection", "buffers", "reserve", "fluid_bounds", "particle_shifting", "transport_velocity"],
         "config.",
     )?;
     let dom: Bound<PyDict> = req(c, "domain", "config.")?;
@@ -269,6 +269,9 @@ fn parse_config<const D: usize>(c: &Bound<'_, PyDict>) -> PyResult<Config<D>> {
     }
     if let Some(b) = opt(c, "marangoni_viscosity_split", "config.")? {
         cfg.marangoni_viscosity_split = b;
+    }
+    if let Some(b) = opt(c, "marangoni_interface_gradient", "config.")? {
+        cfg.marangoni_interface_gradient = b;
     }
     if let Some(b) = opt(c, "viscous_central", "config.")? {
         cfg.viscous_central = b;

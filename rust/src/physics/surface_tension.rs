@@ -345,6 +345,196 @@ pub(crate) fn neighbour_gauge(gauge: &[Real], gi: Real, kind: Kind, phase: u32) 
     }
 }
 
+/// Φ(z) at z = k S/M, k = 0..=M (S = `K::SUPPORT`, M = `PROFILE_POINTS`): the share of the
+/// kernel's mass beyond a plane at signed distance −z h from its centre, i.e. the smoothed
+/// colour of a particle a distance z h inside a planar interface.
+const PROFILE_POINTS: usize = 64;
+
+fn planar_colour_profile<K: Kernel<D>, const D: usize>() -> Vec<Real> {
+    const Q: usize = 128;
+    let s = K::SUPPORT;
+    // the kernel integrated over the plane at distance z (trapezoid rule across the plane)
+    let slab = |z: Real| -> Real {
+        let top = (s * s - z * z).max(0.0).sqrt();
+        if D == 1 || top == 0.0 {
+            return if D == 1 { K::w(z, 1.0) } else { 0.0 };
+        }
+        let dt = top / Q as Real;
+        (0..=Q).map(|q| {
+            let t = q as Real * dt;
+            let f = K::w((z * z + t * t).sqrt(), 1.0) * if D == 3 { 2.0 * std::f64::consts::PI * t } else { 2.0 };
+            if q == 0 || q == Q { 0.5 * f } else { f }
+        }).sum::<Real>() * dt
+    };
+    let dz = s / PROFILE_POINTS as Real;
+    let w: Vec<Real> = (0..=PROFILE_POINTS).map(|k| slab(k as Real * dz)).collect();
+    let mut phi = vec![0.0; PROFILE_POINTS + 1];
+    for k in 1..=PROFILE_POINTS {
+        phi[k] = phi[k - 1] + 0.5 * (w[k - 1] + w[k]) * dz;
+    }
+    let total = phi[PROFILE_POINTS];
+    phi.iter().map(|f| 0.5 + 0.5 * f / total).collect()
+}
+
+/// The distance z (in h) inside a planar interface at which the smoothed colour is `c`
+/// (c ≥ ½), by linear interpolation in the [`planar_colour_profile`] table; the support where
+/// c reaches the table's end.
+fn planar_offset(profile: &[Real], support: Real, c: Real) -> Real {
+    let k = profile.partition_point(|&f| f <= c);
+    if k >= profile.len() {
+        return support;
+    }
+    let dz = support / (profile.len() - 1) as Real;
+    let (lo, hi) = (profile[k - 1], profile[k]);
+    dz * ((k - 1) as Real + if hi > lo { (c - lo) / (hi - lo) } else { 0.0 })
+}
+
+/// The interface's tangential temperature gradient at every band particle that carries a
+/// reliable normal, written to `out` (a copy of `grad_t` elsewhere; the normal part of `grad_t`
+/// is kept): P_i ∇T(x_s), P_i = I − n̂_i n̂_i, at the point of the interface nearest to i,
+/// x_s = x_i − ε_i n̂_i, from a quadratic fitted to the temperatures of i's own fluid.
+///
+/// - The fit: T_j ≈ T_s + g·Δx_j + ½ Δx_jᵀ H Δx_j, Δx_j = x_j − x_s, over i's fluid neighbours
+///   of its own phase, weighted by V_j W(|Δx_j|, h_i) so that the particles nearest the
+///   interface point count most (weighted least squares of the second-order Taylor expansion:
+///   the moving-least-squares idea of Lancaster & Salkauskas 1981, Math. Comp. 37, 141; in SPH
+///   the second-order corrections of Zhang & Batra 2004, Comput. Mech. 34, 137). It is exact for
+///   quadratic T on any arrangement, one-sided, and ∇T(x_s) = g. Where too few neighbours or a
+///   singular fit leave it undetermined (the band's far tail), `grad_t` is kept.
+/// - ε_i, the distance from the c̄ = ½ level along n̂_i, is read from c̄_i through the kernel's
+///   planar colour profile c̄ = Φ(ε/h) ([`planar_colour_profile`]); the linear (c̄ − ½)/|n|
+///   overestimates it 1.5× one spacing from the interface, and ever more in the band's tails.
+///
+/// Why: the CSF spreads the Marangoni traction σ_T ∇_sT over a band of half-width w, and each
+/// band particle takes it with the gradient where it sits. The tangential gradient is
+/// continuous at the interface, but off it it varies on each side with that side's field: outside
+/// a 2D drop in a uniform gradient G it is G(1 + B R²/r²) with B = (k_o − k_d)/(k_o + k_d),
+/// inside uniform, so the band's traction misses the interface's by about
+/// −(outer share) B (w/R) G/G_in (+15 % for a drop of viscosity ratio 0.3 and conductivity
+/// ratio 3 at R = 10 dx). Beside a heated wall (the Pendse–Esmaeeli channel at 10 across) it
+/// changes by 18 % per spacing. A two-sided gradient also smears one side's variation into the
+/// other where the normal derivative jumps with k.
+pub fn interface_tangential_gradient<K: Kernel<D>, const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, grad_t: &[VecD<D>], out: &mut [VecD<D>])
+where
+    Dim<D>: DimOps,
+{
+    // In the frame of the normal and D − 1 tangents t_k: unknowns T_s, ∂_nT, ∂_kT, the
+    // tangential second derivatives ∂_k∂_lT (k ≤ l) and the mixed ∂_k∂_nT. The ∂_n²T term is
+    // left out: the band's one-sided neighbours near x_s often span two layers only, and on a
+    // set symmetric about the normal it does not enter ∂_kT. The system is padded to 9 (3D's
+    // size) with identity rows.
+    const NB: usize = 9;
+    let nt = D - 1;
+    let nb = 2 + nt + nt * (nt + 1) / 2 + nt;
+    let p = ctx.p;
+    let profile = planar_colour_profile::<K, D>();
+    out.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, oi)| {
+        *oi = grad_t[i];
+        if p.kind[i] != Kind::Fluid || (p.phase[i] != it.a && p.phase[i] != it.b) {
+            return;
+        }
+        let Some(delta) = reliable_normal(&p.normal[i], p.h[i], threshold) else { return };
+        let nh = p.normal[i] / delta;
+        let tangents = tangent_basis(&nh);
+        let hi = p.h[i];
+        let support = K::SUPPORT * hi;
+        let col = p.colour[i];
+        let eps = hi * planar_offset(&profile, K::SUPPORT, 0.5 + (col - 0.5).abs()) * (col - 0.5).signum();
+        let xs = p.x[i] - nh * eps;
+        let mut a = nalgebra::SMatrix::<Real, NB, NB>::zeros();
+        let mut rhs = nalgebra::SVector::<Real, NB>::zeros();
+        let mut count = 0usize;
+        for &j in ctx.nbrs.neighbors(i) {
+            let j = j as usize;
+            if p.kind[j] != Kind::Fluid || p.phase[j] != p.phase[i] {
+                continue;
+            }
+            let dx = ctx.domain.min_image(p.x[j] - xs);
+            let r = dx.norm();
+            if r >= support {
+                continue;
+            }
+            // scaled by h so that the system is O(1)
+            let sn = dx.dot(&nh) / hi;
+            let st: [Real; 2] = [dx.dot(&tangents[0]) / hi, if nt > 1 { dx.dot(&tangents[1]) / hi } else { 0.0 }];
+            let mut phi = nalgebra::SVector::<Real, NB>::zeros();
+            phi[0] = 1.0;
+            phi[1] = sn;
+            let mut k = 2;
+            for t in st.iter().take(nt) {
+                phi[k] = *t;
+                phi[k + nt] = t * sn;
+                k += 1;
+            }
+            k += nt;
+            for u in 0..nt {
+                for v in u..nt {
+                    phi[k] = if u == v { 0.5 * st[u] * st[u] } else { st[u] * st[v] };
+                    k += 1;
+                }
+            }
+            let w = volume(ctx, j) * K::w(r, hi);
+            // the upper triangle of the nb × nb block only (5 × 5 in 2D)
+            for k in 0..nb {
+                let wk = w * phi[k];
+                for l in k..nb {
+                    a[(k, l)] += wk * phi[l];
+                }
+                rhs[k] += wk * p.temperature[j];
+            }
+            count += 1;
+        }
+        if count < nb + 2 {
+            return;
+        }
+        for k in 0..nb {
+            for l in 0..k {
+                a[(k, l)] = a[(l, k)];
+            }
+        }
+        for k in nb..NB {
+            a[(k, k)] = 1.0;
+        }
+        let Some(chol) = a.cholesky() else { return };
+        // a fit whose pivots span more than 1e8 (condition number) is left alone: the band's
+        // far tail, where the one-sided neighbours near x_s are nearly collinear
+        let pivots = chol.l_dirty().diagonal();
+        let (lo, hi2) = pivots.iter().take(nb).fold((Real::INFINITY, 0.0 as Real), |(lo, hi), &v| (lo.min(v * v), hi.max(v * v)));
+        if !(lo > 1e-8 * hi2) {
+            return;
+        }
+        let c = chol.solve(&rhs);
+        let mut g = VecD::<D>::zeros();
+        for k in 0..nt {
+            g += tangents[k] * (c[2 + k] / hi);
+        }
+        if !g.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        *oi = g + nh * nh.dot(&grad_t[i]);
+    });
+}
+
+/// D − 1 unit vectors spanning the plane normal to the unit vector `n` (the second is zero
+/// below 3D).
+fn tangent_basis<const D: usize>(n: &VecD<D>) -> [VecD<D>; 2] {
+    let mut t = [VecD::<D>::zeros(), VecD::<D>::zeros()];
+    if D == 2 {
+        t[0][0] = -n[1];
+        t[0][1] = n[0];
+    } else if D == 3 {
+        // the axis least aligned with n, made normal to it
+        let k = (0..3).min_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs())).unwrap_or(0);
+        let mut e = VecD::<D>::zeros();
+        e[k] = 1.0;
+        let t0 = (e - n * n.dot(&e)).normalize();
+        let t1 = VecD::<D>::from_fn(|d, _| n[(d + 1) % 3] * t0[(d + 2) % 3] - n[(d + 2) % 3] * t0[(d + 1) % 3]);
+        t[0] = t0;
+        t[1] = t1;
+    }
+    t
+}
+
 /// The surface-tension acceleration of every fluid particle of the interface's two fluids that
 /// carries a reliable normal, written to `a_surface` (zero elsewhere) and the tangential
 /// stress to `marangoni`:
@@ -360,7 +550,8 @@ pub(crate) fn neighbour_gauge(gauge: &[Real], gi: Real, kind: Kind, phase: u32) 
 /// π|σ_T| G R on a drop; the closed interface is force-free only with both. With
 /// `Config::marangoni_viscosity_split` the tangential part is instead split between the fluids
 /// by viscosity: (I − n̂n̂) σ_T ∇T |n| s_i / ρ̃_i, s_i = [`marangoni_share`], ρ̃_i the particle's
-/// reference density (density-scaled) or its density.
+/// reference density (density-scaled) or its density. ∇T is `p.grad_t`: with
+/// `Config::marangoni_interface_gradient` the interface's ([`interface_tangential_gradient`]).
 pub fn surface_acceleration<const D: usize>(ctx: &Ctx<D>, it: &Interface, threshold: Real, density_scaled: bool, gauge: Real, a_surface: &mut [VecD<D>], marangoni: &mut [VecD<D>]) {
     let p = ctx.p;
     let rho_mean = 0.5 * (ctx.cfg.fluids[it.a as usize].rho0 + ctx.cfg.fluids[it.b as usize].rho0);

@@ -1,0 +1,107 @@
+//! The interface's tangential temperature gradient
+//! ([`marangoni::physics::surface_tension::interface_tangential_gradient`]): on a band whose
+//! tangential gradient varies across one side of the interface, the gradient taken at the
+//! interface point gives the interface's value to every band particle, in 2D and 3D.
+use marangoni::config::{Config, FluidProps, Interface};
+use marangoni::dim::{Dim, DimOps};
+use marangoni::kernel::CubicSpline;
+use marangoni::neighbors::{CellList, Domain, NeighborList};
+use marangoni::particles::{Kind, Particles};
+use marangoni::physics::surface_tension::{colour_gradient, interface_tangential_gradient, smoothed_colour};
+use marangoni::physics::Ctx;
+use marangoni::eos::Tait;
+use marangoni::{Real, VecD};
+use std::f64::consts::PI;
+
+fn fluid(name: &str) -> FluidProps {
+    FluidProps { name: name.into(), rho0: 1.0, c0: 10.0, gamma: 7.0, mu: 1.0, p_background: 0.0, thermal: None }
+}
+
+/// The bias of the δ-weighted ∂T/∂x over the band particles of `phase`,
+/// Σ δ (∂T/∂x − g) g / Σ δ g², g the interfaces' value (the Marangoni traction's error relative
+/// to the sharp interface's). A periodic lattice of n along x (and y in 3D) and `nz` along the
+/// last axis (dx = 1, h = 1.3); fluid b in nz/4 ≤ z < 3nz/4, T = sin(kx)(1 + α s) with s the
+/// depth into fluid b, k = 2π/n: the interfaces' tangential gradient is k cos(kx), fluid b's
+/// off them k cos(kx)(1 + α s). `carried` applies interface_tangential_gradient to the
+/// two-sided gradient of colour_gradient.
+fn band_error<const D: usize>(n: usize, nz: usize, alpha: Real, carried: bool, phase: u32) -> Real
+where
+    Dim<D>: DimOps,
+{
+    let mut hi = VecD::<D>::from_element(n as Real);
+    hi[D - 1] = nz as Real;
+    let domain = Domain::new(VecD::<D>::zeros(), hi, [true; D]).unwrap();
+    let count = n.pow(D as u32 - 1) * nz;
+    let mut p = Particles::<D>::with_len(count);
+    let k = 2.0 * PI / n as Real;
+    let (z0, z1) = (nz as Real / 4.0, 3.0 * nz as Real / 4.0);
+    for i in 0..count {
+        let mut rest = i;
+        for d in 0..D {
+            let m = if d == D - 1 { nz } else { n };
+            p.x[i][d] = (rest % m) as Real + 0.5;
+            rest /= m;
+        }
+        p.h[i] = 1.3;
+        p.kind[i] = Kind::Fluid;
+        p.mass[i] = 1.0;
+        p.rho[i] = 1.0;
+        let z = p.x[i][D - 1];
+        let inside = (z0..z1).contains(&z);
+        p.phase[i] = inside as u32;
+        let s = if inside { (z - z0).min(z1 - z) } else { 0.0 };
+        p.temperature[i] = (k * p.x[i][0]).sin() * (1.0 + alpha * s);
+    }
+    let mut cfg = Config::new(domain.clone(), vec![fluid("a"), fluid("b")]);
+    cfg.interfaces = vec![Interface { a: 0, b: 1, sigma: 1.0, dsigma_dt: -0.2, t_ref: 0.0 }];
+    let mut cells = CellList::new();
+    cells.build(&domain, &p.x, 2.6).unwrap();
+    let mut nl = NeighborList::new();
+    nl.build(&cells, &domain, &p.x, |_, _| 2.6);
+    let eos: Vec<Tait> = cfg.fluids.iter().map(Tait::new).collect();
+    let mut colour = vec![0.0; count];
+    smoothed_colour::<CubicSpline, D>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &cfg.interfaces[0], &mut colour);
+    p.colour = colour;
+    let mut normal = vec![VecD::<D>::zeros(); count];
+    let mut gt = vec![VecD::<D>::zeros(); count];
+    colour_gradient::<CubicSpline, D>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &p.colour.clone(), &mut normal, Some(&mut gt), false);
+    p.normal = normal;
+    if carried {
+        let mut out = vec![VecD::<D>::zeros(); count];
+        let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
+        interface_tangential_gradient::<CubicSpline, D>(&ctx, &cfg.interfaces[0], cfg.csf_threshold, &gt, &mut out);
+        // the normal part is left as it was
+        for i in 0..count {
+            assert!((out[i][D - 1] - gt[i][D - 1]).abs() < 1e-12);
+        }
+        gt = out;
+    }
+    let (mut err, mut norm) = (0.0, 0.0);
+    for i in 0..count {
+        let delta = p.normal[i].norm();
+        if p.phase[i] != phase || delta <= cfg.csf_threshold / p.h[i] {
+            continue;
+        }
+        let g = k * (k * p.x[i][0]).cos();
+        err += delta * (gt[i][0] - g) * g;
+        norm += delta * g * g;
+    }
+    err / norm
+}
+
+#[test]
+fn the_band_takes_the_interface_tangential_gradient() {
+    for (dim, before, after, after_a, floor) in [
+        (2, band_error::<2>(48, 48, 0.1, false, 1), band_error::<2>(48, 48, 0.1, true, 1), band_error::<2>(48, 48, 0.1, true, 0), band_error::<2>(48, 48, 0.0, true, 1)),
+        (3, band_error::<3>(24, 16, 0.1, false, 1), band_error::<3>(24, 16, 0.1, true, 1), band_error::<3>(24, 16, 0.1, true, 0), band_error::<3>(24, 16, 0.0, true, 1)),
+    ] {
+        eprintln!("{dim}D, fluid b's band: bias {before:.4} with each particle's own gradient, {after:.4} at the interface; fluid a's {after_a:.4}; alpha = 0: {floor:.4}");
+        // each particle's own gradient: fluid b's band sees its side's growth, α times its
+        // depth (0.5 to 3.5 spacings), weighted toward the interface by δ
+        assert!(before > 0.05, "{dim}D: {before}");
+        // at the interface: what is left is the distance estimate's error (0.54 for 0.5, 1.65
+        // for 1.5 spacings) times α, and the sine's own error (k h = 0.17 / 0.34)
+        assert!((after - floor).abs() < 0.15 * before, "{dim}D: after {after} (alpha = 0: {floor}) against before {before}");
+        assert!(floor.abs() < 0.02 && (after_a - floor).abs() < 0.002, "{dim}D: {after_a} {floor}");
+    }
+}
