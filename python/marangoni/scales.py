@@ -215,7 +215,7 @@ VISCOUS_FORMS = ("laplacian", "central")
 MARANGONI_SPLITS = ("viscosity", "csf")
 
 #: Scene.marangoni_gradient values: the band's Marangoni stress with the interface's tangential
-#: temperature gradient (one-sided, carried along the normal) or with each particle's own.
+#: temperature gradient (fitted one-sided at the nearest interface point) or each particle's own.
 MARANGONI_GRADIENTS = ("interface", "local")
 
 #: Scene.csf_balance_traction values: the closed-interface balance removes the CSF's net force

@@ -98,8 +98,9 @@ class Scene:
         velocity jump across the band where mu jumps) or ``"csf"`` (as the CSF's normal part:
         by density); docs/physics.md.
     marangoni_gradient: which temperature gradient the band's Marangoni stress takes,
-        ``"interface"`` (default: each band particle's one-sided gradient carried along the
-        normal to the interface, where the tangential gradient is continuous) or ``"local"``
+        ``"interface"`` (default: each band particle takes the gradient at the nearest
+        interface point, where the tangential gradient is continuous, from a quadratic fitted
+        to its own fluid's temperatures) or ``"local"``
         (the particle's own two-sided gradient, which a band half-width from the interface
         differs from the interface's where the conductivities differ); docs/physics.md.
     curvature_passes: sweeps of the across-band curvature average before the CSF force, an

@@ -345,11 +345,12 @@ pub(crate) fn neighbour_gauge(gauge: &[Real], gi: Real, kind: Kind, phase: u32) 
     }
 }
 
+/// Points of the [`planar_colour_profile`] table, over one support.
+const PROFILE_POINTS: usize = 64;
+
 /// Φ(z) at z = k S/M, k = 0..=M (S = `K::SUPPORT`, M = `PROFILE_POINTS`): the share of the
 /// kernel's mass beyond a plane at signed distance −z h from its centre, i.e. the smoothed
 /// colour of a particle a distance z h inside a planar interface.
-const PROFILE_POINTS: usize = 64;
-
 fn planar_colour_profile<K: Kernel<D>, const D: usize>() -> Vec<Real> {
     const Q: usize = 128;
     let s = K::SUPPORT;
@@ -499,8 +500,8 @@ where
         // a fit whose pivots span more than 1e8 (condition number) is left alone: the band's
         // far tail, where the one-sided neighbours near x_s are nearly collinear
         let pivots = chol.l_dirty().diagonal();
-        let (lo, hi2) = pivots.iter().take(nb).fold((Real::INFINITY, 0.0 as Real), |(lo, hi), &v| (lo.min(v * v), hi.max(v * v)));
-        if !(lo > 1e-8 * hi2) {
+        let (smallest, largest) = pivots.iter().take(nb).fold((Real::INFINITY, 0.0 as Real), |(lo, hi), &v| (lo.min(v * v), hi.max(v * v)));
+        if !(smallest > 1e-8 * largest) {
             return;
         }
         let c = chol.solve(&rhs);
