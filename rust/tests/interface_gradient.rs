@@ -7,7 +7,7 @@ use marangoni::dim::{Dim, DimOps};
 use marangoni::kernel::CubicSpline;
 use marangoni::neighbors::{CellList, Domain, NeighborList};
 use marangoni::particles::{Kind, Particles};
-use marangoni::physics::surface_tension::{colour_gradient, interface_tangential_gradient, smoothed_colour};
+use marangoni::physics::surface_tension::{colour_gradient, interface_tangential_gradient, resmooth_colour, smoothed_colour};
 use marangoni::physics::Ctx;
 use marangoni::eos::Tait;
 use marangoni::{Real, VecD};
@@ -23,8 +23,9 @@ fn fluid(name: &str) -> FluidProps {
 /// last axis (dx = 1, h = 1.3); fluid b in nz/4 ≤ z < 3nz/4, T = sin(kx)(1 + α s) with s the
 /// depth into fluid b, k = 2π/n: the interfaces' tangential gradient is k cos(kx), fluid b's
 /// off them k cos(kx)(1 + α s). `carried` applies interface_tangential_gradient to the
-/// two-sided gradient of colour_gradient.
-fn band_error<const D: usize>(n: usize, nz: usize, alpha: Real, carried: bool, phase: u32) -> Real
+/// two-sided gradient of colour_gradient; `passes` further Shepard sweeps of the colour
+/// (Config::colour_passes) widen the band.
+fn band_error<const D: usize>(n: usize, nz: usize, alpha: Real, carried: bool, phase: u32, passes: usize) -> Real
 where
     Dim<D>: DimOps,
 {
@@ -54,6 +55,7 @@ where
     }
     let mut cfg = Config::new(domain.clone(), vec![fluid("a"), fluid("b")]);
     cfg.interfaces = vec![Interface { a: 0, b: 1, sigma: 1.0, dsigma_dt: -0.2, t_ref: 0.0 }];
+    cfg.colour_passes = passes;
     let mut cells = CellList::new();
     cells.build(&domain, &p.x, 2.6).unwrap();
     let mut nl = NeighborList::new();
@@ -61,6 +63,8 @@ where
     let eos: Vec<Tait> = cfg.fluids.iter().map(Tait::new).collect();
     let mut colour = vec![0.0; count];
     smoothed_colour::<CubicSpline, D>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &cfg.interfaces[0], &mut colour);
+    let mut scratch = vec![0.0; count];
+    resmooth_colour::<CubicSpline, D>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, passes, &mut colour, &mut scratch);
     p.colour = colour;
     let mut normal = vec![VecD::<D>::zeros(); count];
     let mut gt = vec![VecD::<D>::zeros(); count];
@@ -91,13 +95,16 @@ where
 
 #[test]
 fn the_band_takes_the_interface_tangential_gradient() {
-    for (dim, before, after, after_a, floor) in [
-        (2, band_error::<2>(48, 48, 0.1, false, 1), band_error::<2>(48, 48, 0.1, true, 1), band_error::<2>(48, 48, 0.1, true, 0), band_error::<2>(48, 48, 0.0, true, 1)),
-        (3, band_error::<3>(24, 16, 0.1, false, 1), band_error::<3>(24, 16, 0.1, true, 1), band_error::<3>(24, 16, 0.1, true, 0), band_error::<3>(24, 16, 0.0, true, 1)),
-    ] {
-        eprintln!("{dim}D, fluid b's band: bias {before:.4} with each particle's own gradient, {after:.4} at the interface; fluid a's {after_a:.4}; alpha = 0: {floor:.4}");
+    for (dim, passes) in [(2, 0), (3, 0), (2, 2)] {
+        let run = |alpha: Real, carried: bool, phase: u32| match dim {
+            2 => band_error::<2>(48, 48, alpha, carried, phase, passes),
+            _ => band_error::<3>(24, 16, alpha, carried, phase, passes),
+        };
+        let (before, after, after_a, floor) = (run(0.1, false, 1), run(0.1, true, 1), run(0.1, true, 0), run(0.0, true, 1));
+        eprintln!("{dim}D, {passes} colour passes, fluid b's band: bias {before:.4} with each particle's own gradient, {after:.4} at the interface; fluid a's {after_a:.4}; alpha = 0: {floor:.4}");
         // each particle's own gradient: fluid b's band sees its side's growth, α times its
-        // depth (0.5 to 3.5 spacings), weighted toward the interface by δ
+        // depth (0.5 to 3.5 spacings, more with further colour sweeps), weighted toward the
+        // interface by δ
         assert!(before > 0.05, "{dim}D: {before}");
         // at the interface: what is left is the distance estimate's error (0.54 for 0.5, 1.65
         // for 1.5 spacings) times α, and the sine's own error (k h = 0.17 / 0.34)

@@ -345,17 +345,21 @@ pub(crate) fn neighbour_gauge(gauge: &[Real], gi: Real, kind: Kind, phase: u32) 
     }
 }
 
-/// Points of the [`planar_colour_profile`] table, over one support.
+/// Points of the [`planar_colour_profile`] table per kernel support.
 const PROFILE_POINTS: usize = 64;
 
-/// Φ(z) at z = k S/M, k = 0..=M (S = `K::SUPPORT`, M = `PROFILE_POINTS`): the share of the
-/// kernel's mass beyond a plane at signed distance −z h from its centre, i.e. the smoothed
-/// colour of a particle a distance z h inside a planar interface.
-fn planar_colour_profile<K: Kernel<D>, const D: usize>() -> Vec<Real> {
+/// Φ(z) at z = k dz, k = 0..=M, dz = S/`PROFILE_POINTS` (S = `K::SUPPORT`), M = (1 + passes)
+/// `PROFILE_POINTS`: the smoothed colour of a particle a distance z h inside a planar
+/// interface, after the colour's own smoothing and `passes` further Shepard sweeps
+/// (`Config::colour_passes`). One smoothing is the share of the kernel's mass beyond a plane at
+/// distance z h from its centre; each sweep convolves the profile once more with the kernel
+/// integrated over the plane.
+fn planar_colour_profile<K: Kernel<D>, const D: usize>(passes: usize) -> Vec<Real> {
     const Q: usize = 128;
     let s = K::SUPPORT;
     // the kernel integrated over the plane at distance z (trapezoid rule across the plane)
     let slab = |z: Real| -> Real {
+        let z = z.abs();
         let top = (s * s - z * z).max(0.0).sqrt();
         if D == 1 || top == 0.0 {
             return if D == 1 { K::w(z, 1.0) } else { 0.0 };
@@ -367,25 +371,39 @@ fn planar_colour_profile<K: Kernel<D>, const D: usize>() -> Vec<Real> {
             if q == 0 || q == Q { 0.5 * f } else { f }
         }).sum::<Real>() * dt
     };
-    let dz = s / PROFILE_POINTS as Real;
-    let w: Vec<Real> = (0..=PROFILE_POINTS).map(|k| slab(k as Real * dz)).collect();
-    let mut phi = vec![0.0; PROFILE_POINTS + 1];
-    for k in 1..=PROFILE_POINTS {
-        phi[k] = phi[k - 1] + 0.5 * (w[k - 1] + w[k]) * dz;
+    let m = PROFILE_POINTS;
+    let dz = s / m as Real;
+    let kernel: Vec<Real> = (0..=2 * m).map(|k| slab((k as Real - m as Real) * dz)).collect();
+    let norm: Real = kernel.iter().sum::<Real>() * dz;
+    // the colour across the whole line z in [−(1 + passes) S, (1 + passes) S]: a step, smoothed
+    // 1 + passes times
+    let half = (1 + passes) * m;
+    let mut c: Vec<Real> = (0..=2 * half).map(|k| if k > half { 1.0 } else if k == half { 0.5 } else { 0.0 }).collect();
+    for _ in 0..=passes {
+        c = (0..c.len()).map(|k| {
+            (0..=2 * m).map(|q| {
+                let src = k as isize + q as isize - m as isize;
+                let v = if src < 0 { 0.0 } else if src as usize >= c.len() { 1.0 } else { c[src as usize] };
+                v * kernel[2 * m - q]
+            }).sum::<Real>() * dz / norm
+        }).collect();
     }
-    let total = phi[PROFILE_POINTS];
-    phi.iter().map(|f| 0.5 + 0.5 * f / total).collect()
+    let mut phi: Vec<Real> = c[half..].to_vec();
+    phi[0] = 0.5;
+    for k in 1..phi.len() {
+        phi[k] = phi[k].max(phi[k - 1]).min(1.0);
+    }
+    phi
 }
 
 /// The distance z (in h) inside a planar interface at which the smoothed colour is `c`
-/// (c ≥ ½), by linear interpolation in the [`planar_colour_profile`] table; the support where
-/// c reaches the table's end.
-fn planar_offset(profile: &[Real], support: Real, c: Real) -> Real {
-    let k = profile.partition_point(|&f| f <= c);
+/// (c ≥ ½), by linear interpolation in the [`planar_colour_profile`] table; the table's end
+/// where c reaches it.
+fn planar_offset(profile: &[Real], dz: Real, c: Real) -> Real {
+    let k = profile.partition_point(|&f| f <= c).max(1);
     if k >= profile.len() {
-        return support;
+        return dz * (profile.len() - 1) as Real;
     }
-    let dz = support / (profile.len() - 1) as Real;
     let (lo, hi) = (profile[k - 1], profile[k]);
     dz * ((k - 1) as Real + if hi > lo { (c - lo) / (hi - lo) } else { 0.0 })
 }
@@ -399,11 +417,15 @@ fn planar_offset(profile: &[Real], support: Real, c: Real) -> Real {
 ///   of its own phase, weighted by V_j W(|Δx_j|, h_i) so that the particles nearest the
 ///   interface point count most (weighted least squares of the second-order Taylor expansion:
 ///   the moving-least-squares idea of Lancaster & Salkauskas 1981, Math. Comp. 37, 141; in SPH
-///   the second-order corrections of Zhang & Batra 2004, Comput. Mech. 34, 137). It is exact for
-///   quadratic T on any arrangement, one-sided, and ∇T(x_s) = g. Where too few neighbours or a
-///   singular fit leave it undetermined (the band's far tail), `grad_t` is kept.
+///   the second-order corrections of Zhang & Batra 2004, Comput. Mech. 34, 137). It is
+///   one-sided and ∇_sT(x_s) = g_s; it is exact for T quadratic but for ∂_n²T (below), which
+///   enters g_s only where the neighbours are not symmetric about the normal. Where too few
+///   neighbours or an ill-conditioned fit leave it undetermined (the band's far tail), or
+///   where the particle is on the other side of the c̄ = ½ level from its fluid, `grad_t` is
+///   kept.
 /// - ε_i, the distance from the c̄ = ½ level along n̂_i, is read from c̄_i through the kernel's
-///   planar colour profile c̄ = Φ(ε/h) ([`planar_colour_profile`]); the linear (c̄ − ½)/|n|
+///   planar colour profile c̄ = Φ(ε/h) ([`planar_colour_profile`], with the colour's extra
+///   sweeps); the linear (c̄ − ½)/|n|
 ///   overestimates it 1.5× one spacing from the interface, and ever more in the band's tails.
 ///
 /// Why: the CSF spreads the Marangoni traction σ_T ∇_sT over a band of half-width w, and each
@@ -428,7 +450,9 @@ where
     let nt = D - 1;
     let nb = 2 + nt + nt * (nt + 1) / 2 + nt;
     let p = ctx.p;
-    let profile = planar_colour_profile::<K, D>();
+    let profile = planar_colour_profile::<K, D>(ctx.cfg.colour_passes);
+    let dz = K::SUPPORT / PROFILE_POINTS as Real;
+    let colour_one = it.b;
     out.par_iter_mut().enumerate().with_min_len(MIN_ROWS).for_each(|(i, oi)| {
         *oi = grad_t[i];
         if p.kind[i] != Kind::Fluid || (p.phase[i] != it.a && p.phase[i] != it.b) {
@@ -440,13 +464,19 @@ where
         let hi = p.h[i];
         let support = K::SUPPORT * hi;
         let col = p.colour[i];
-        let eps = hi * planar_offset(&profile, K::SUPPORT, 0.5 + (col - 0.5).abs()) * (col - 0.5).signum();
+        // a particle on the wrong side of the c̄ = ½ level for its phase (a stray one, a thin
+        // film) has no interface point of its own fluid to fit at
+        if (col > 0.5) != (p.phase[i] == colour_one) && col != 0.5 {
+            return;
+        }
+        let eps = hi * planar_offset(&profile, dz, 0.5 + (col - 0.5).abs()) * (col - 0.5).signum();
         let xs = p.x[i] - nh * eps;
         let mut a = nalgebra::SMatrix::<Real, NB, NB>::zeros();
         let mut rhs = nalgebra::SVector::<Real, NB>::zeros();
         let mut count = 0usize;
-        for &j in ctx.nbrs.neighbors(i) {
-            let j = j as usize;
+        let ti = p.temperature[i];
+        // the neighbour list leaves i out; it is one of the points nearest x_s
+        for j in std::iter::once(i).chain(ctx.nbrs.neighbors(i).iter().map(|&j| j as usize)) {
             if p.kind[j] != Kind::Fluid || p.phase[j] != p.phase[i] {
                 continue;
             }
@@ -481,7 +511,7 @@ where
                 for l in k..nb {
                     a[(k, l)] += wk * phi[l];
                 }
-                rhs[k] += wk * p.temperature[j];
+                rhs[k] += wk * (p.temperature[j] - ti);
             }
             count += 1;
         }
@@ -497,8 +527,8 @@ where
             a[(k, k)] = 1.0;
         }
         let Some(chol) = a.cholesky() else { return };
-        // a fit whose pivots span more than 1e8 (condition number) is left alone: the band's
-        // far tail, where the one-sided neighbours near x_s are nearly collinear
+        // a fit whose Cholesky pivots span more than 1e8 (a lower bound on its condition number)
+        // is left alone: the band's far tail, where the neighbours near x_s are nearly collinear
         let pivots = chol.l_dirty().diagonal();
         let (smallest, largest) = pivots.iter().take(nb).fold((Real::INFINITY, 0.0 as Real), |(lo, hi), &v| (lo.min(v * v), hi.max(v * v)));
         if !(smallest > 1e-8 * largest) {
