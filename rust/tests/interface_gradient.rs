@@ -1,7 +1,8 @@
 //! The interface's tangential temperature gradient
 //! ([`marangoni::physics::surface_tension::interface_tangential_gradient`]): on a band whose
 //! tangential gradient varies across one side of the interface, the gradient taken at the
-//! interface point gives the interface's value to every band particle, in 2D and 3D.
+//! interface point gives the interface's value to every band particle, in 2D and 3D; across a
+//! tilted interface the fit reproduces a quadratic temperature with no normal curvature exactly.
 use marangoni::config::{Config, FluidProps, Interface};
 use marangoni::dim::{Dim, DimOps};
 use marangoni::kernel::CubicSpline;
@@ -110,5 +111,111 @@ fn the_band_takes_the_interface_tangential_gradient() {
         // for 1.5 spacings) times α, and the sine's own error (k h = 0.17 / 0.34)
         assert!((after - floor).abs() < 0.15 * before, "{dim}D: after {after} (alpha = 0: {floor}) against before {before}");
         assert!(floor.abs() < 0.02 && (after_a - floor).abs() < 0.002, "{dim}D: {after_a} {floor}");
+    }
+}
+
+/// The band of a flat interface tilted against the lattice, in a box of n per side (dx = 1,
+/// h = 1.3), fluid b on the side m·x > c of the plane through the box's centre, with
+/// T = g₁ τ₁ + g₂ τ₂ + 0.3 s + ½β τ₁² + γ s², s = m·x − c, τ_k = t_k·(x − centre) and t_k the
+/// tangents: the tangential gradient is (g₁ + β τ₁) t₁ + g₂ t₂ at every s, and ∂_n²T = 2γ.
+/// The particles' normals are set to m (keeping |n|), so that the fit alone is tested. Returns,
+/// over fluid b's band particles at least two supports from the box's walls, the share whose
+/// tangential gradient is exact to 1e-9 and the largest error relative to |g|.
+fn tilted_band<const D: usize>(n: usize, beta: Real, gamma: Real) -> (Real, Real)
+where
+    Dim<D>: DimOps,
+{
+    let domain = Domain::new(VecD::<D>::zeros(), VecD::<D>::from_element(n as Real), [false; D]).unwrap();
+    let count = n.pow(D as u32);
+    let mut m = VecD::<D>::zeros();
+    let mut t1 = VecD::<D>::zeros();
+    let mut t2 = VecD::<D>::zeros();
+    // 20° from the last axis in the (x, z) plane, then 30° about z in 3D
+    let (a, b) = (20.0_f64.to_radians(), 30.0_f64.to_radians());
+    if D == 2 {
+        m[0] = a.sin();
+        m[1] = a.cos();
+        t1[0] = a.cos();
+        t1[1] = -a.sin();
+    } else {
+        m[0] = a.sin() * b.cos();
+        m[1] = a.sin() * b.sin();
+        m[2] = a.cos();
+        t1[0] = a.cos() * b.cos();
+        t1[1] = a.cos() * b.sin();
+        t1[2] = -a.sin();
+        t2[0] = -b.sin();
+        t2[1] = b.cos();
+    }
+    let (g1, g2) = (1.0, if D == 3 { -0.6 } else { 0.0 });
+    let centre = VecD::<D>::from_element(n as Real / 2.0);
+    let c = m.dot(&centre);
+    let mut p = Particles::<D>::with_len(count);
+    for i in 0..count {
+        let mut rest = i;
+        for d in 0..D {
+            p.x[i][d] = (rest % n) as Real + 0.5;
+            rest /= n;
+        }
+        p.h[i] = 1.3;
+        p.kind[i] = Kind::Fluid;
+        p.mass[i] = 1.0;
+        p.rho[i] = 1.0;
+        let s = m.dot(&p.x[i]) - c;
+        p.phase[i] = (s > 0.0) as u32;
+        let r = p.x[i] - centre;
+        let tau = t1.dot(&r);
+        p.temperature[i] = g1 * tau + g2 * t2.dot(&r) + 0.3 * s + 0.5 * beta * tau * tau + gamma * s * s;
+    }
+    let mut cfg = Config::new(domain.clone(), vec![fluid("a"), fluid("b")]);
+    cfg.interfaces = vec![Interface { a: 0, b: 1, sigma: 1.0, dsigma_dt: -0.2, t_ref: 0.0 }];
+    let mut cells = CellList::new();
+    cells.build(&domain, &p.x, 2.6).unwrap();
+    let mut nl = NeighborList::new();
+    nl.build(&cells, &domain, &p.x, |_, _| 2.6);
+    let eos: Vec<Tait> = cfg.fluids.iter().map(Tait::new).collect();
+    let mut colour = vec![0.0; count];
+    smoothed_colour::<CubicSpline, D>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &cfg.interfaces[0], &mut colour);
+    p.colour = colour;
+    let mut normal = vec![VecD::<D>::zeros(); count];
+    let mut gt = vec![VecD::<D>::zeros(); count];
+    colour_gradient::<CubicSpline, D>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &p.colour.clone(), &mut normal, Some(&mut gt), false);
+    p.normal = normal.iter().map(|v| m * v.norm()).collect();
+    let mut out = vec![VecD::<D>::zeros(); count];
+    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
+    interface_tangential_gradient::<CubicSpline, D>(&ctx, &cfg.interfaces[0], cfg.csf_threshold, &gt, &mut out);
+    let (mut exact, mut total, mut worst) = (0usize, 0usize, 0.0 as Real);
+    for i in 0..count {
+        let inner = p.x[i].iter().all(|&v| v > 5.2 && v < n as Real - 5.2);
+        if !inner || p.phase[i] != 1 || p.normal[i].norm() <= cfg.csf_threshold / p.h[i] {
+            continue;
+        }
+        let want = t1 * (g1 + beta * t1.dot(&(p.x[i] - centre))) + t2 * g2;
+        let err = (out[i] - m * m.dot(&out[i]) - want).norm() / (t1 * g1 + t2 * g2).norm();
+        total += 1;
+        exact += (err < 1e-9) as usize;
+        worst = worst.max(err);
+    }
+    assert!(total > 0);
+    (exact as Real / total as Real, worst)
+}
+
+#[test]
+fn the_fit_is_exact_across_a_tilted_interface_for_a_quadratic_without_normal_curvature() {
+    for dim in [2, 3] {
+        let run = |beta: Real, gamma: Real| match dim {
+            2 => tilted_band::<2>(40, beta, gamma),
+            _ => tilted_band::<3>(22, beta, gamma),
+        };
+        let (share, worst) = run(0.2, 0.0);
+        let (share_linear, worst_linear) = run(0.0, 0.0);
+        let (_, worst_curved) = run(0.0, 0.5);
+        eprintln!("{dim}D tilted: exact share {share:.3}, worst {worst:.2e}; linear {share_linear:.3}, {worst_linear:.2e}; with ∂_n²T = 1, worst {worst_curved:.2} |g|");
+        // the neighbours near x_s are one-sided and, across a tilted lattice, not symmetric about
+        // the normal; the fit's terms still reproduce such a T at every band particle. ∂_n²T is
+        // not one of them (docs/physics.md, "Interface gradient"): it leaks in where the
+        // neighbours are not symmetric, by the last figure printed
+        assert!(share == 1.0 && worst < 1e-8, "{dim}D: share {share}, worst {worst}");
+        assert!(share_linear == 1.0 && worst_linear < 1e-8, "{dim}D: share {share_linear}, worst {worst_linear}");
     }
 }
