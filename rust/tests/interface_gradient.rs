@@ -18,6 +18,61 @@ fn fluid(name: &str) -> FluidProps {
     FluidProps { name: name.into(), rho0: 1.0, c0: 10.0, gamma: 7.0, mu: 1.0, p_background: 0.0, thermal: None }
 }
 
+/// A lattice of `counts[d]` particles along each axis (dx = 1, h = 1.3, unit mass and density),
+/// the particles' phase and temperature left to the caller.
+fn lattice<const D: usize>(counts: [usize; D]) -> Particles<D>
+where
+    Dim<D>: DimOps,
+{
+    let mut p = Particles::<D>::with_len(counts.iter().product());
+    for i in 0..p.len() {
+        let mut rest = i;
+        for d in 0..D {
+            p.x[i][d] = (rest % counts[d]) as Real + 0.5;
+            rest /= counts[d];
+        }
+        p.h[i] = 1.3;
+        p.kind[i] = Kind::Fluid;
+        p.mass[i] = 1.0;
+        p.rho[i] = 1.0;
+    }
+    p
+}
+
+/// The colour (with `passes` further sweeps), normal and two-sided temperature gradient of the
+/// two-fluid particles `p` (stored on them), the normals then turned to `direction` if given
+/// (keeping |n|); returns the config, the two-sided gradient and interface_tangential_gradient's.
+fn interface_gradients<const D: usize>(domain: &Domain<D>, p: &mut Particles<D>, passes: usize, direction: Option<VecD<D>>) -> (Config<D>, Vec<VecD<D>>, Vec<VecD<D>>)
+where
+    Dim<D>: DimOps,
+{
+    let count = p.len();
+    let mut cfg = Config::new(domain.clone(), vec![fluid("a"), fluid("b")]);
+    cfg.interfaces = vec![Interface { a: 0, b: 1, sigma: 1.0, dsigma_dt: -0.2, t_ref: 0.0 }];
+    cfg.colour_passes = passes;
+    let mut cells = CellList::new();
+    cells.build(domain, &p.x, 2.6).unwrap();
+    let mut nl = NeighborList::new();
+    nl.build(&cells, domain, &p.x, |_, _| 2.6);
+    let eos: Vec<Tait> = cfg.fluids.iter().map(Tait::new).collect();
+    let mut colour = vec![0.0; count];
+    smoothed_colour::<CubicSpline, D>(&Ctx { p, nbrs: &nl, domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &cfg.interfaces[0], &mut colour);
+    let mut scratch = vec![0.0; count];
+    resmooth_colour::<CubicSpline, D>(&Ctx { p, nbrs: &nl, domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, passes, &mut colour, &mut scratch);
+    p.colour = colour;
+    let mut normal = vec![VecD::<D>::zeros(); count];
+    let mut gt = vec![VecD::<D>::zeros(); count];
+    colour_gradient::<CubicSpline, D>(&Ctx { p, nbrs: &nl, domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &p.colour.clone(), &mut normal, Some(&mut gt), false);
+    p.normal = match direction {
+        Some(m) => normal.iter().map(|v| m * v.norm()).collect(),
+        None => normal,
+    };
+    let mut out = vec![VecD::<D>::zeros(); count];
+    let ctx = Ctx { p, nbrs: &nl, domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
+    interface_tangential_gradient::<CubicSpline, D>(&ctx, &cfg.interfaces[0], cfg.csf_threshold, &gt, &mut out);
+    (cfg, gt, out)
+}
+
 /// The bias of the δ-weighted ∂T/∂x over the band particles of `phase`,
 /// Σ δ (∂T/∂x − g) g / Σ δ g², g the interfaces' value (the Marangoni traction's error relative
 /// to the sharp interface's). A periodic lattice of n along x (and y in 3D) and `nz` along the
@@ -34,47 +89,20 @@ where
     hi[D - 1] = nz as Real;
     let domain = Domain::new(VecD::<D>::zeros(), hi, [true; D]).unwrap();
     let count = n.pow(D as u32 - 1) * nz;
-    let mut p = Particles::<D>::with_len(count);
+    let mut counts = [n; D];
+    counts[D - 1] = nz;
+    let mut p = lattice(counts);
     let k = 2.0 * PI / n as Real;
     let (z0, z1) = (nz as Real / 4.0, 3.0 * nz as Real / 4.0);
     for i in 0..count {
-        let mut rest = i;
-        for d in 0..D {
-            let m = if d == D - 1 { nz } else { n };
-            p.x[i][d] = (rest % m) as Real + 0.5;
-            rest /= m;
-        }
-        p.h[i] = 1.3;
-        p.kind[i] = Kind::Fluid;
-        p.mass[i] = 1.0;
-        p.rho[i] = 1.0;
         let z = p.x[i][D - 1];
         let inside = (z0..z1).contains(&z);
         p.phase[i] = inside as u32;
         let s = if inside { (z - z0).min(z1 - z) } else { 0.0 };
         p.temperature[i] = (k * p.x[i][0]).sin() * (1.0 + alpha * s);
     }
-    let mut cfg = Config::new(domain.clone(), vec![fluid("a"), fluid("b")]);
-    cfg.interfaces = vec![Interface { a: 0, b: 1, sigma: 1.0, dsigma_dt: -0.2, t_ref: 0.0 }];
-    cfg.colour_passes = passes;
-    let mut cells = CellList::new();
-    cells.build(&domain, &p.x, 2.6).unwrap();
-    let mut nl = NeighborList::new();
-    nl.build(&cells, &domain, &p.x, |_, _| 2.6);
-    let eos: Vec<Tait> = cfg.fluids.iter().map(Tait::new).collect();
-    let mut colour = vec![0.0; count];
-    smoothed_colour::<CubicSpline, D>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &cfg.interfaces[0], &mut colour);
-    let mut scratch = vec![0.0; count];
-    resmooth_colour::<CubicSpline, D>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, passes, &mut colour, &mut scratch);
-    p.colour = colour;
-    let mut normal = vec![VecD::<D>::zeros(); count];
-    let mut gt = vec![VecD::<D>::zeros(); count];
-    colour_gradient::<CubicSpline, D>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &p.colour.clone(), &mut normal, Some(&mut gt), false);
-    p.normal = normal;
+    let (cfg, mut gt, out) = interface_gradients(&domain, &mut p, passes, None);
     if carried {
-        let mut out = vec![VecD::<D>::zeros(); count];
-        let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
-        interface_tangential_gradient::<CubicSpline, D>(&ctx, &cfg.interfaces[0], cfg.csf_threshold, &gt, &mut out);
         // the normal part is left as it was
         for i in 0..count {
             assert!((out[i][D - 1] - gt[i][D - 1]).abs() < 1e-12);
@@ -150,40 +178,15 @@ where
     let (g1, g2) = (1.0, if D == 3 { -0.6 } else { 0.0 });
     let centre = VecD::<D>::from_element(n as Real / 2.0);
     let c = m.dot(&centre);
-    let mut p = Particles::<D>::with_len(count);
+    let mut p = lattice([n; D]);
     for i in 0..count {
-        let mut rest = i;
-        for d in 0..D {
-            p.x[i][d] = (rest % n) as Real + 0.5;
-            rest /= n;
-        }
-        p.h[i] = 1.3;
-        p.kind[i] = Kind::Fluid;
-        p.mass[i] = 1.0;
-        p.rho[i] = 1.0;
         let s = m.dot(&p.x[i]) - c;
         p.phase[i] = (s > 0.0) as u32;
         let r = p.x[i] - centre;
         let tau = t1.dot(&r);
         p.temperature[i] = g1 * tau + g2 * t2.dot(&r) + 0.3 * s + 0.5 * beta * tau * tau + gamma * s * s;
     }
-    let mut cfg = Config::new(domain.clone(), vec![fluid("a"), fluid("b")]);
-    cfg.interfaces = vec![Interface { a: 0, b: 1, sigma: 1.0, dsigma_dt: -0.2, t_ref: 0.0 }];
-    let mut cells = CellList::new();
-    cells.build(&domain, &p.x, 2.6).unwrap();
-    let mut nl = NeighborList::new();
-    nl.build(&cells, &domain, &p.x, |_, _| 2.6);
-    let eos: Vec<Tait> = cfg.fluids.iter().map(Tait::new).collect();
-    let mut colour = vec![0.0; count];
-    smoothed_colour::<CubicSpline, D>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &cfg.interfaces[0], &mut colour);
-    p.colour = colour;
-    let mut normal = vec![VecD::<D>::zeros(); count];
-    let mut gt = vec![VecD::<D>::zeros(); count];
-    colour_gradient::<CubicSpline, D>(&Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] }, &p.colour.clone(), &mut normal, Some(&mut gt), false);
-    p.normal = normal.iter().map(|v| m * v.norm()).collect();
-    let mut out = vec![VecD::<D>::zeros(); count];
-    let ctx = Ctx { p: &p, nbrs: &nl, domain: &domain, cfg: &cfg, eos: &eos, wall_pressure: &[] };
-    interface_tangential_gradient::<CubicSpline, D>(&ctx, &cfg.interfaces[0], cfg.csf_threshold, &gt, &mut out);
+    let (cfg, _, out) = interface_gradients(&domain, &mut p, 0, Some(m));
     let (mut exact, mut total, mut worst) = (0usize, 0usize, 0.0 as Real);
     for i in 0..count {
         let inner = p.x[i].iter().all(|&v| v > 5.2 && v < n as Real - 5.2);
